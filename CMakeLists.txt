@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(shearbench VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Benchmark suite for dense granular shear flow (Zhang & Rauenzahn 1997 series contact model)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHEARBENCH_NATIVE "Tune for the build machine (-march=native)" ON)
+option(SHEARBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SHEARBENCH_TSAN "Build with ThreadSanitizer" OFF)
+option(SHEARBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# Project-wide warnings and tuning, applied through one interface target so that
+# third-party code is not affected.
+add_library(shearbench_options INTERFACE)
+target_compile_options(shearbench_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(SHEARBENCH_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(shearbench_options INTERFACE -march=native)
+endif()
+if(SHEARBENCH_SANITIZE)
+  target_compile_options(shearbench_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(shearbench_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(SHEARBENCH_TSAN)
+  target_compile_options(shearbench_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(shearbench_options INTERFACE -fsanitize=thread)
+endif()
+
+# Build facts recorded in every output (git revision, compiler, flags).
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE SHEARBENCH_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT SHEARBENCH_GIT_REVISION)
+  set(SHEARBENCH_GIT_REVISION "unknown")
+endif()
+
+add_subdirectory(reference)
+add_subdirectory(suite/physics)
+add_subdirectory(kernels)
+add_subdirectory(suite)
+
+if(SHEARBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,79 @@
+#pragma once
+// The contract between the harness and a contact kernel.
+//
+// A kernel is a data layout plus a traversal: it owns the particles while it
+// runs and advances them one whole step at a time (kick, drift, wrap, contact
+// detection, contact law with history, net forces) in its own layout. The
+// harness owns the physics definitions (shearbench/physics/*), the scene, the
+// schedule, sampling and output, and sees the particles only through the
+// canonical SystemState in load() and save(). Units: see physics/units.hpp.
+
+#include <concepts>
+#include <cstdint>
+#include <string_view>
+
+#include <shearbench/physics/contact_law.hpp>
+#include <shearbench/physics/lees_edwards.hpp>
+#include <shearbench/physics/sampling.hpp>
+#include <shearbench/physics/system_state.hpp>
+
+namespace shearbench {
+
+struct KernelSetup {
+  ContactModel model = ContactModel::series;
+  ContactLaw law;
+  double mass = 1.0;        // m [m]
+  double dt = 0.02;         // time step [T_n]
+  LeesEdwardsBox box;
+  double skin = 0.3;        // neighbour-list skin [a]; 0 rebuilds every step
+  int threads = 1;          // OpenMP threads the kernel may use
+  std::size_t profile_bins = 0;  // z bins of the sampled mean-velocity profile
+};
+
+struct KernelCounters {
+  std::uint64_t steps = 0;
+  std::uint64_t rebuilds = 0;         // neighbour-structure rebuilds
+  std::uint64_t contact_updates = 0;  // contact-law evaluations
+};
+
+// What every kernel type provides. Kernels are plain classes (no virtual calls
+// inside a step); the registry wraps them for run-time selection.
+template <class K>
+concept ContactKernel =
+    std::constructible_from<K, const KernelSetup&> &&
+    requires(K& kernel, const K& const_kernel, const SystemState& in, SystemState& out, bool sample) {
+      { K::name } -> std::convertible_to<std::string_view>;
+      { K::description } -> std::convertible_to<std::string_view>;
+      { K::max_threads } -> std::convertible_to<int>;
+      kernel.load(in);        // take the state; forces follow from its contacts
+      const_kernel.save(out);  // give it back, contacts sorted by (i, j)
+      { kernel.step(sample) } -> std::same_as<StepSample>;  // sample fields filled only if asked
+      { const_kernel.counters() } -> std::same_as<KernelCounters>;
+    };
+
+// Run-time handle on any registered kernel.
+class Kernel {
+ public:
+  virtual ~Kernel() = default;
+  [[nodiscard]] virtual std::string_view name() const noexcept = 0;
+  virtual void load(const SystemState& state) = 0;
+  virtual void save(SystemState& state) const = 0;
+  virtual StepSample step(bool sample) = 0;
+  [[nodiscard]] virtual KernelCounters counters() const = 0;
+};
+
+template <ContactKernel K>
+class KernelAdapter final : public Kernel {
+ public:
+  explicit KernelAdapter(const KernelSetup& setup) : kernel_(setup) {}
+  [[nodiscard]] std::string_view name() const noexcept override { return K::name; }
+  void load(const SystemState& state) override { kernel_.load(state); }
+  void save(SystemState& state) const override { kernel_.save(state); }
+  StepSample step(bool sample) override { return kernel_.step(sample); }
+  [[nodiscard]] KernelCounters counters() const override { return kernel_.counters(); }
+
+ private:
+  K kernel_;
+};
+
+}  // namespace shearbench

@@ -1,0 +1,138 @@
+#include "oracle/oracle_kernel.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <shearbench/physics/list_staleness.hpp>
+#include <shearbench/physics/pair_geometry.hpp>
+
+namespace shearbench {
+
+OracleKernel::OracleKernel(const KernelSetup& setup) : setup_(setup) {}
+
+void OracleKernel::load(const SystemState& state) {
+  const std::size_t n = state.size();
+  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
+  step_ = state.step;
+  position_ = state.position;
+  velocity_ = state.velocity;
+  history_.clear();
+  force_.assign(n, Vec3::Zero());
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  for (const ContactRecord& c : state.contacts) {
+    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
+    history_.emplace(PairKey{c.i, c.j}, c.force);
+    const Separation sep = minimum_image(setup_.box, offset, position_[c.j] - position_[c.i]);
+    const Vec3 normal = sep.vector.normalized();
+    force_[c.i] -= c.force * normal;
+    force_[c.j] += c.force * normal;
+  }
+  rebuild_neighbours(offset);
+}
+
+void OracleKernel::save(SystemState& state) const {
+  state.step = step_;
+  state.position = position_;
+  state.velocity = velocity_;
+  state.contacts.clear();
+  state.contacts.reserve(history_.size());
+  for (const auto& [key, force] : history_) state.contacts.push_back({key.first, key.second, force});
+}
+
+void OracleKernel::rebuild_neighbours(double offset) {
+  const double cutoff = setup_.law.contact_distance + setup_.skin;
+  const auto n = static_cast<std::uint32_t>(position_.size());
+  neighbours_.clear();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t j = i + 1; j < n; ++j) {
+      const Separation sep = minimum_image(setup_.box, offset, position_[j] - position_[i]);
+      if (sep.vector.squaredNorm() < cutoff * cutoff) neighbours_.emplace_back(i, j);
+    }
+  }
+  nonaffine_displacement_.assign(n, Vec3::Zero());
+  build_height_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) build_height_[i] = position_[i].z();
+  build_step_ = step_;
+  ++counters_.rebuilds;
+}
+
+bool OracleKernel::neighbours_may_be_stale() const {
+  if (setup_.skin <= 0.0) return true;
+  double max_displacement = 0.0;
+  for (const Vec3& d : nonaffine_displacement_) max_displacement = std::max(max_displacement, d.norm());
+  const double elapsed = static_cast<double>(step_ - build_step_) * setup_.dt;
+  return neighbour_list_may_be_stale(max_displacement, elapsed, setup_.box.shear_rate,
+                                     setup_.law.contact_distance, setup_.skin);
+}
+
+template <ContactModel Model>
+void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
+  const ContactUpdate<Model> update(setup_.law, setup_.dt);
+  const double r0 = setup_.law.contact_distance;
+  std::map<PairKey, double> next_history;
+  std::fill(force_.begin(), force_.end(), Vec3::Zero());
+  for (const PairKey& key : neighbours_) {
+    const auto [i, j] = key;
+    const Separation sep = minimum_image(setup_.box, offset, position_[j] - position_[i]);
+    const double r = sep.vector.norm();
+    if (r >= r0) continue;
+    const Vec3 dv = image_relative_velocity(setup_.box, velocity_[i], velocity_[j], sep.image_z);
+    const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
+    const auto previous = history_.find(key);
+    const bool new_contact = previous == history_.end();
+    const double force = update(new_contact ? 0.0 : previous->second, approach, r0 - r, new_contact);
+    next_history.emplace_hint(next_history.end(), key, force);
+    const Vec3 normal = sep.vector / r;
+    force_[i] -= force * normal;
+    force_[j] += force * normal;
+    if (sample) add_contact_sample(*sample, sep.vector, r, force);
+  }
+  counters_.contact_updates += next_history.size();
+  history_ = std::move(next_history);
+}
+
+StepSample OracleKernel::step(bool sample) {
+  const double dt = setup_.dt;
+  const double inv_mass = 1.0 / setup_.mass;
+  const std::size_t n = position_.size();
+
+  // Kick with the forces at t, drift with the new half-step velocity.
+  for (std::size_t i = 0; i < n; ++i) {
+    velocity_[i] += (dt * inv_mass) * force_[i];
+    position_[i] += dt * velocity_[i];
+    Vec3 affine_velocity = Vec3::Zero();
+    affine_velocity.x() = setup_.box.shear_rate * build_height_[i];
+    nonaffine_displacement_[i] += dt * (velocity_[i] - affine_velocity);
+  }
+  ++step_;
+  ++counters_.steps;
+  const double offset = setup_.box.offset(step_, dt);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int crossings = wrap_into_box(setup_.box, offset, position_[i], velocity_[i]);
+    // The velocity jumped by the image velocity; move the affine reference with it.
+    build_height_[i] -= crossings * setup_.box.side;
+  }
+  if (neighbours_may_be_stale()) rebuild_neighbours(offset);
+
+  StepSample result;
+  if (sample) {
+    result.profile_velocity_sum.assign(setup_.profile_bins, 0.0);
+    result.profile_count.assign(setup_.profile_bins, 0.0);
+  }
+  StepSample* target = sample ? &result : nullptr;
+  if (setup_.model == ContactModel::series) {
+    evaluate_contacts<ContactModel::series>(offset, target);
+  } else {
+    evaluate_contacts<ContactModel::parallel>(offset, target);
+  }
+  result.contacts = history_.size();
+  if (sample) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 v_now = velocity_[i] + (0.5 * dt * inv_mass) * force_[i];
+      add_particle_sample(result, setup_.box, setup_.mass, position_[i], v_now);
+    }
+  }
+  return result;
+}
+
+}  // namespace shearbench

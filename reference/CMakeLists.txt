@@ -1,0 +1,3 @@
+add_library(shearbench_reference binary_collision.cpp)
+target_include_directories(shearbench_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shearbench_reference PRIVATE shearbench_options)

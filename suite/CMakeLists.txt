@@ -1,0 +1,15 @@
+add_library(shearbench_suite
+  src/atomic_file.cpp
+  src/collision.cpp
+  src/convergence.cpp
+  src/packing.cpp
+  src/progress.cpp
+  src/shear_run.cpp
+  src/shear_scene.cpp
+  src/validate.cpp
+)
+target_include_directories(shearbench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shearbench_suite PUBLIC shearbench_kernels shearbench_reference fmt::fmt
+                                       PRIVATE shearbench_options)
+
+add_subdirectory(cli)

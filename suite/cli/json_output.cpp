@@ -1,0 +1,25 @@
+#include "json_output.hpp"
+
+namespace shearbench::cli {
+
+nlohmann::json tensor_json(const Mat3& t) {
+  return {{"xx", t(0, 0)}, {"yy", t(1, 1)}, {"zz", t(2, 2)}, {"xy", t(0, 1)}, {"xz", t(0, 2)}, {"yz", t(1, 2)}};
+}
+
+nlohmann::json optional_json(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json outcome_json(const std::optional<double>& contact_time, double restitution) {
+  return {{"contact_time", optional_json(contact_time)}, {"restitution", restitution},
+          {"sticks", !contact_time.has_value()}};
+}
+
+nlohmann::json build_json() {
+  return {{"git_revision", SHEARBENCH_GIT_REVISION},
+          {"compiler", std::string("g++ ") + __VERSION__},
+          {"build_type", SHEARBENCH_BUILD_TYPE},
+          {"flags", SHEARBENCH_CXX_FLAGS}};
+}
+
+}  // namespace shearbench::cli

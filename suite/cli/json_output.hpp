@@ -1,0 +1,25 @@
+#pragma once
+// JSON pieces shared by the subcommands.
+
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include <shearbench/physics/units.hpp>
+#include <shearbench/reference/binary_collision.hpp>
+
+namespace shearbench::cli {
+
+// {"xx": ..., "yy": ..., "zz": ..., "xy": ..., "xz": ..., "yz": ...}
+[[nodiscard]] nlohmann::json tensor_json(const Mat3& tensor);
+
+// A value or null.
+[[nodiscard]] nlohmann::json optional_json(const std::optional<double>& value);
+
+// {"contact_time": T_c or null, "restitution": e, "sticks": bool}
+[[nodiscard]] nlohmann::json outcome_json(const std::optional<double>& contact_time, double restitution);
+
+// Git revision, compiler and flags of this build.
+[[nodiscard]] nlohmann::json build_json();
+
+}  // namespace shearbench::cli

@@ -1,0 +1,32 @@
+// shearbench: one program, one subcommand per task.
+
+#include <exception>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"shearbench: contact kernels and a Lees-Edwards shear box for the series spring-dashpot model "
+               "of Zhang & Rauenzahn (J. Rheol. 1997). Units: a = 1, m = 1, T_n = sqrt(m/K) = 1."};
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  shearbench::cli::add_curves_command(app);
+  shearbench::cli::add_collide_command(app);
+  shearbench::cli::add_shear_command(app);
+  shearbench::cli::add_figures_command(app);
+  shearbench::cli::add_kernels_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  } catch (const std::invalid_argument& error) {
+    fmt::print(stderr, "shearbench: error: {}\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "shearbench: failed: {}\n", error.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,60 @@
+#pragma once
+// The shear-box harness: packing, initial state, the step schedule, stress
+// sampling and averages, for any kernel (PHYSICS.md sections 3 and 4).
+//
+// Stress convention: sigma is tension positive (the paper's eqs. 13 and 22),
+// sigma = -(P_c + P_s) with P the momentum flux (compression positive). In steady
+// shear the normal components are negative and sigma_xz > 0 for w = gamma z e_x.
+// Units: stress m / (a T_n^2); time T_n.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <shearbench/kernels/kernel.hpp>
+#include <shearbench/suite/shear_scene.hpp>
+
+namespace shearbench {
+
+struct StressSample {
+  std::uint64_t step = 0;
+  double time = 0.0;    // [T_n]
+  double strain = 0.0;  // gamma t
+  Mat3 collisional = Mat3::Zero();  // -P_c
+  Mat3 streaming = Mat3::Zero();    // -P_s
+  double contacts_per_particle = 0.0;  // 2 * contacts / N
+};
+
+struct ShearResult {
+  double side = 0.0;
+  double packing_acceptance = 0.0;
+  std::vector<StressSample> samples;  // every sample, warm-up included
+  // Averages over the samples after the warm-up.
+  Mat3 mean_collisional = Mat3::Zero();
+  Mat3 mean_streaming = Mat3::Zero();
+  double mean_contacts_per_particle = 0.0;
+  std::vector<double> velocity_profile;  // mean v_x per z bin (bin centres at (k + 1/2) L / bins)
+  std::size_t averaged_samples = 0;
+  KernelCounters counters;
+  double wall_seconds = 0.0;               // stepping only, not packing
+  double particle_steps_per_second = 0.0;  // N * steps / wall_seconds
+
+  [[nodiscard]] Mat3 mean_total() const { return mean_collisional + mean_streaming; }
+};
+
+// Packed positions, affine velocities w = gamma z e_x, no contacts, step 0.
+// Throws std::invalid_argument when the scene is invalid or cannot be packed.
+[[nodiscard]] SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance = nullptr);
+
+// Called after each step with the number of steps done.
+using StepObserver = std::function<void(std::uint64_t)>;
+
+// Runs the scene from the given state (normally initial_shear_state's).
+[[nodiscard]] ShearResult run_shear(const ShearScene& scene, const SystemState& initial,
+                                    const StepObserver& observer = {});
+
+// Validates, packs and runs the scene. Throws std::invalid_argument for bad input
+// before any step is taken.
+[[nodiscard]] ShearResult run_shear(const ShearScene& scene, const StepObserver& observer = {});
+
+}  // namespace shearbench

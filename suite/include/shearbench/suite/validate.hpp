@@ -1,0 +1,20 @@
+#pragma once
+// Input checks whose messages name the quantity, the value given and the range
+// that would be accepted. All throw std::invalid_argument.
+
+#include <string>
+#include <string_view>
+
+namespace shearbench {
+
+// value > 0 and finite.
+void require_positive(std::string_view name, double value);
+// lo <= value <= hi (or lo < value where lower_open), and finite.
+void require_range(std::string_view name, double value, double lo, double hi, bool lower_open = false);
+// An integer count of at least `minimum`.
+void require_at_least(std::string_view name, long long value, long long minimum);
+
+// Shortest round-trip text of a double, for messages.
+[[nodiscard]] std::string format_value(double value);
+
+}  // namespace shearbench

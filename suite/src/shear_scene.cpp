@@ -1,0 +1,79 @@
+#include <shearbench/suite/shear_scene.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/validate.hpp>
+
+namespace shearbench {
+
+double ShearScene::spring_time() const { return std::sqrt(mass / law.stiffness); }
+
+double ShearScene::box_side() const {
+  const double particle_volume = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  return std::cbrt(static_cast<double>(particles) * particle_volume / volume_fraction);
+}
+
+KernelSetup ShearScene::kernel_setup() const {
+  KernelSetup setup;
+  setup.model = model;
+  setup.law = law;
+  setup.mass = mass;
+  setup.dt = dt;
+  setup.box = {box_side(), shear_rate};
+  setup.skin = skin;
+  setup.threads = threads;
+  setup.profile_bins = profile_bins;
+  return setup;
+}
+
+void validate(const ShearScene& scene) {
+  require_at_least("particles N", static_cast<long long>(scene.particles), 2);
+  require_range("volume fraction phi", scene.volume_fraction, 0.0, 0.74048, /*lower_open=*/true);
+  require_positive("radius a", scene.radius);
+  require_positive("mass m", scene.mass);
+  require_positive("stiffness K", scene.law.stiffness);
+  if (scene.model == ContactModel::series) {
+    // An infinite dashpot is the elastic limit T_n/T_r = 0 of the series model.
+    if (!(scene.law.dashpot > 0.0)) {
+      throw std::invalid_argument(fmt::format(
+          "dashpot R = {} is out of range: it must be > 0 (use +inf for the elastic limit)", scene.law.dashpot));
+    }
+  } else {
+    require_positive("dashpot R", scene.law.dashpot);
+  }
+  require_range("contact distance r0", scene.law.contact_distance, 2.0 * scene.radius, 4.0 * scene.radius);
+  require_range("shear rate gamma", scene.shear_rate, -1e3, 1e3);
+  require_positive("time step dt", scene.dt);
+  require_at_least("steps", static_cast<long long>(scene.steps), 1);
+  require_at_least("sample interval", static_cast<long long>(scene.sample_every), 1);
+  if (scene.warmup_steps >= scene.steps) {
+    throw std::invalid_argument(fmt::format("warm-up steps = {} is out of range: it must be below steps = {}",
+                                            scene.warmup_steps, scene.steps));
+  }
+  require_at_least("profile bins", static_cast<long long>(scene.profile_bins), 1);
+  require_at_least("packing sweeps", scene.packing_sweeps, 0);
+  require_range("skin", scene.skin, 0.0, scene.radius * 4.0);
+  // A pair must see at most one image of its partner.
+  const double side = scene.box_side();
+  const double reach = scene.law.contact_distance + scene.skin;
+  if (!(side > 2.0 * reach)) {
+    const double particle_volume = 4.0 / 3.0 * std::numbers::pi * std::pow(scene.radius, 3);
+    const double needed = std::pow(2.0 * reach, 3) * scene.volume_fraction / particle_volume;
+    throw std::invalid_argument(fmt::format(
+        "particles N = {} is too small for the box: at phi = {} the side L = {:.4g} must exceed "
+        "2 (r0 + skin) = {:.4g}; use N >= {}",
+        scene.particles, scene.volume_fraction, side, 2.0 * reach, static_cast<long long>(std::floor(needed)) + 1));
+  }
+  const KernelInfo& kernel = find_kernel(scene.kernel);
+  if (scene.threads < 1 || scene.threads > kernel.max_threads) {
+    throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
+                                            scene.threads, scene.kernel, kernel.max_threads));
+  }
+}
+
+}  // namespace shearbench

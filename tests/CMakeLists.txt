@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per area; each test case is registered with ctest separately.
+function(shearbench_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} shearbench_options GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+shearbench_test(reference_test SOURCES reference_test.cpp LIBS shearbench_reference)
+shearbench_test(physics_test SOURCES physics_test.cpp LIBS shearbench_physics)
+shearbench_test(packing_test SOURCES packing_test.cpp LIBS shearbench_suite)
+shearbench_test(collision_test SOURCES collision_test.cpp LIBS shearbench_suite)
+shearbench_test(shear_test SOURCES shear_test.cpp LIBS shearbench_suite)
+shearbench_test(cli_test SOURCES cli_test.cpp LIBS shearbench_suite nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>")
+add_dependencies(cli_test shearbench)

@@ -1,0 +1,153 @@
+// The command line as a user meets it: bad input exits non-zero with a message
+// naming the value and writes nothing; good input gives the documented JSON.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <shearbench/suite/shear_scene.hpp>
+
+namespace shearbench {
+namespace {
+
+struct Outcome {
+  int status = -1;
+  std::string output;  // standard output and error together
+};
+
+Outcome run(const std::string& arguments) {
+  const std::string command = std::string(SHEARBENCH_EXECUTABLE) + " " + arguments + " 2>&1";
+  Outcome outcome;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return outcome;
+  char buffer[4096];
+  while (const std::size_t n = fread(buffer, 1, sizeof buffer, pipe)) outcome.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  outcome.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return outcome;
+}
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("shearbench-cli-test-" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+struct BadInput {
+  std::string arguments;
+  std::string expected;  // must appear in the message
+};
+
+class CommandLineRejects : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CommandLineRejects, ExitsNonZeroNamingTheValueAndWritesNothing) {
+  const auto out = scratch("bad");
+  const Outcome outcome = run(GetParam().arguments + " --out " + out.string());
+  EXPECT_NE(outcome.status, 0) << outcome.output;
+  EXPECT_NE(outcome.output.find(GetParam().expected), std::string::npos) << outcome.output;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "wrote " << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadValues, CommandLineRejects,
+    ::testing::Values(BadInput{"shear --phi 0", "phi = 0"}, BadInput{"shear --phi -0.2", "phi = -0.2"},
+                      BadInput{"shear --phi 0.8", "phi = 0.8"},
+                      BadInput{"shear --phi 0.7 --n 10000", "cannot be packed"},
+                      BadInput{"shear --n 4", "N = 4"}, BadInput{"shear --dt 0", "dt = 0"},
+                      BadInput{"shear --dt -0.01", "dt = -0.01"}, BadInput{"shear --ratio -1", "ratio T_n/T_r = -1"},
+                      BadInput{"shear --ratio inf", "inf"}, BadInput{"shear --steps 0", "steps = 0"},
+                      BadInput{"shear --kernel no-such", "no-such"},
+                      BadInput{"shear --threads 2", "threads = 2"},
+                      BadInput{"shear --contact-distance 1.5", "r0 = 1.5"},
+                      BadInput{"shear --steps ten", "ten"}, BadInput{"shear --n -5", "-5"},
+                      BadInput{"shear --model bogus", "bogus"}, BadInput{"shear --no-such-flag", "no-such-flag"}));
+
+TEST(CommandLine, CollideRejectsBadValues) {
+  for (const BadInput& bad : {BadInput{"collide --ratio -1", "-1"}, BadInput{"collide --ratio 0.3 --dt 0", "dt = 0"},
+                              BadInput{"collide --ratio x", "x"}, BadInput{"collide", "--ratio"},
+                              BadInput{"collide --ratio 0.3 --kernel nope", "nope"},
+                              BadInput{"collide --ratio 0.3 --phase 1", "phase = 1"},
+                              BadInput{"collide --ratio 0 --model parallel", "ratio T_n/T_r = 0"}}) {
+    const Outcome outcome = run(bad.arguments);
+    EXPECT_NE(outcome.status, 0) << bad.arguments;
+    EXPECT_NE(outcome.output.find(bad.expected), std::string::npos) << bad.arguments << "\n" << outcome.output;
+  }
+}
+
+TEST(CommandLine, CollideJsonHasAnalyticAndSimulatedValues) {
+  const Outcome outcome = run("collide --ratio 0.3 --dt 0.01 --json");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json = nlohmann::json::parse(outcome.output);
+  const double analytic = json["analytic"]["contact_time"];
+  const double simulated = json["simulated"]["contact_time"];
+  EXPECT_NEAR(simulated, analytic, 1e-4);
+  EXPECT_NEAR(json["simulated"]["restitution"].get<double>(), json["analytic"]["restitution"].get<double>(), 1e-2);
+  EXPECT_EQ(json["parameters"]["ratio"], 0.3);
+  EXPECT_EQ(json["parameters"]["model"], "series");
+}
+
+TEST(CommandLine, CollideJsonReportsStickingAsNull) {
+  const Outcome outcome = run("collide --ratio 0.6 --json");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json = nlohmann::json::parse(outcome.output);
+  EXPECT_TRUE(json["analytic"]["contact_time"].is_null());
+  EXPECT_TRUE(json["simulated"]["contact_time"].is_null());
+  EXPECT_EQ(json["analytic"]["restitution"], 0.0);
+}
+
+TEST(CommandLine, ShearWritesItsFilesAndPrintsTheSummary) {
+  const auto out = scratch("good");
+  const Outcome outcome = run("shear --n 108 --phi 0.5 --steps 300 --sample-every 10 --packing-sweeps 20 --json "
+                              "--out " + out.string());
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json = nlohmann::json::parse(outcome.output);
+  for (const char* key : {"collisional", "streaming", "total"}) EXPECT_TRUE(json["stress"][key].contains("xz")) << key;
+  EXPECT_GT(json["particle_steps_per_second"].get<double>(), 0.0);
+  EXPECT_EQ(json["parameters"]["n"], 108);
+  for (const char* file : {"stress_series.csv", "velocity_profile.csv", "summary.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
+  }
+  // 300 steps sampled every 10: 30 rows after the two header lines.
+  std::FILE* series = std::fopen((out / "stress_series.csv").c_str(), "r");
+  ASSERT_NE(series, nullptr);
+  int lines = 0;
+  for (int c; (c = std::fgetc(series)) != EOF;) lines += c == '\n';
+  std::fclose(series);
+  EXPECT_EQ(lines, 32);
+  std::filesystem::remove_all(out);
+}
+
+TEST(SceneValidation, RejectsNonPositiveStiffnessDashpotMassAndStep) {
+  const auto rejects = [](auto change, const std::string& expected) {
+    ShearScene scene;
+    change(scene);
+    try {
+      validate(scene);
+      ADD_FAILURE() << "accepted: " << expected;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
+    }
+  };
+  rejects([](ShearScene& s) { s.law.stiffness = 0.0; }, "stiffness K = 0");
+  rejects([](ShearScene& s) { s.law.stiffness = -1.0; }, "stiffness K = -1");
+  rejects([](ShearScene& s) { s.law.dashpot = 0.0; }, "dashpot R = 0");
+  rejects([](ShearScene& s) { s.law.dashpot = -2.0; }, "dashpot R = -2");
+  rejects([](ShearScene& s) { s.mass = 0.0; }, "mass m = 0");
+  rejects([](ShearScene& s) { s.mass = -1.0; }, "mass m = -1");
+  rejects([](ShearScene& s) { s.dt = 0.0; }, "time step dt = 0");
+  rejects([](ShearScene& s) { s.radius = -1.0; }, "radius a = -1");
+  rejects([](ShearScene& s) {
+    s.model = ContactModel::parallel;
+    s.law.dashpot = std::numeric_limits<double>::infinity();
+  }, "dashpot R = inf");
+}
+
+}  // namespace
+}  // namespace shearbench

@@ -1,0 +1,159 @@
+// The shear-box harness with the oracle kernel: momentum, the mean velocity
+// profile across the Lees-Edwards boundary, list rebuilds, stress signs and
+// reproducibility.
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/shear_run.hpp>
+
+namespace shearbench {
+namespace {
+
+ShearScene small_scene(double phi, double shear_rate) {
+  ShearScene scene;
+  scene.particles = 256;
+  scene.volume_fraction = phi;
+  scene.shear_rate = shear_rate;
+  scene.law = {1.0, 1.0 / 0.3, 2.0};
+  scene.dt = 0.02;
+  scene.packing_sweeps = 100;
+  scene.seed = 3;
+  return scene;
+}
+
+TEST(ShearBox, MomentumIsConservedToRoundOffAcrossContactsAndBoundaryCrossings) {
+  // Strong shear so that many particles cross the sheared boundary and collide.
+  const ShearScene scene = small_scene(0.5, 0.05);
+  const KernelSetup setup = scene.kernel_setup();
+  auto kernel = make_kernel("oracle", setup);
+  SystemState state = initial_shear_state(scene);
+  // Random velocity fluctuations so that particles cross the boundary early.
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> fluctuation(-0.3, 0.3);
+  for (Vec3& v : state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
+  kernel->load(state);
+  auto total = [](const SystemState& s) {
+    Vec3 p = Vec3::Zero();
+    for (const Vec3& v : s.velocity) p += v;  // m = 1
+    return p;
+  };
+  // A crossing of the z boundary changes v_x by the image velocity on purpose;
+  // add it back to get the momentum the contact forces alone act on.
+  Vec3 expected = total(state);
+  double crossing_momentum = 0.0;
+  std::size_t crossings = 0, contact_steps = 0;
+  const double side = setup.box.side;
+  std::vector<Vec3> previous = state.position;
+  for (int step = 0; step < 1500; ++step) {
+    kernel->step(false);
+    kernel->save(state);
+    for (std::size_t i = 0; i < state.size(); ++i) {
+      const double dz = state.position[i].z() - previous[i].z();
+      if (std::fabs(dz) > side / 2) {
+        crossing_momentum += (dz < 0 ? 1.0 : -1.0) * setup.box.image_velocity();
+        ++crossings;
+      }
+    }
+    previous = state.position;
+    contact_steps += state.contacts.empty() ? 0 : 1;
+    Vec3 p = total(state);
+    p.x() += crossing_momentum;
+    ASSERT_LT((p - expected).norm(), 1e-12 * static_cast<double>(state.size())) << "step " << step;
+  }
+  EXPECT_GT(crossings, 10u);
+  EXPECT_GT(contact_steps, 100u);
+}
+
+TEST(ShearBox, MeanVelocityProfileStaysLinearAcrossTheLeesEdwardsBoundary) {
+  // Fast shear, so that particles often cross the sheared boundary.
+  ShearScene scene = small_scene(0.4, 0.1);
+  scene.particles = 500;
+  scene.steps = 6000;
+  scene.warmup_steps = 1000;
+  scene.profile_bins = 8;
+  const ShearResult result = run_shear(scene);
+  const double side = result.side;
+  const double image_velocity = scene.shear_rate * side;
+  ASSERT_EQ(result.velocity_profile.size(), 8u);
+  // Every bin, the two next to the boundary included, follows gamma z. A
+  // velocity not shifted on crossing would put the edge bins off by a sizeable
+  // fraction of gamma L.
+  for (std::size_t b = 0; b < 8; ++b) {
+    const double z = (static_cast<double>(b) + 0.5) / 8.0 * side;
+    EXPECT_NEAR(result.velocity_profile[b], scene.shear_rate * z, 0.04 * image_velocity) << "bin " << b;
+  }
+  // And the slope over the box equals the imposed shear rate.
+  double sz = 0, sv = 0, szz = 0, szv = 0;
+  for (std::size_t b = 0; b < 8; ++b) {
+    const double z = (static_cast<double>(b) + 0.5) / 8.0 * side, v = result.velocity_profile[b];
+    sz += z, sv += v, szz += z * z, szv += z * v;
+  }
+  const double slope = (8 * szv - sz * sv) / (8 * szz - sz * sz);
+  EXPECT_NEAR(slope, scene.shear_rate, 0.05 * scene.shear_rate);
+  EXPECT_GT(result.mean_contacts_per_particle, 0.0);
+}
+
+TEST(ShearBox, NeighbourListWithSkinGivesTheSameTrajectoryAsRebuildingEveryStep) {
+  ShearScene scene = small_scene(0.55, 0.02);
+  scene.steps = 1000;
+  scene.sample_every = 1;
+  ShearScene every_step = scene;
+  every_step.skin = 0.0;
+  const ShearResult with_skin = run_shear(scene);
+  const ShearResult rebuilt = run_shear(every_step);
+  EXPECT_EQ(rebuilt.counters.rebuilds, scene.steps + 1);
+  EXPECT_LT(with_skin.counters.rebuilds, scene.steps / 10);
+  EXPECT_GT(with_skin.counters.rebuilds, 1u);
+  ASSERT_EQ(with_skin.samples.size(), rebuilt.samples.size());
+  for (std::size_t k = 0; k < with_skin.samples.size(); ++k) {
+    ASSERT_EQ(with_skin.samples[k].collisional, rebuilt.samples[k].collisional) << "sample " << k;
+    ASSERT_EQ(with_skin.samples[k].streaming, rebuilt.samples[k].streaming) << "sample " << k;
+  }
+  EXPECT_GT(with_skin.mean_contacts_per_particle, 0.1);
+}
+
+TEST(ShearBox, DenseShearGivesAPressureAndAPositiveShearStress) {
+  ShearScene scene = small_scene(0.55, 0.02);
+  scene.steps = 4000;
+  scene.warmup_steps = 1000;
+  const ShearResult result = run_shear(scene);
+  const Mat3 total = result.mean_total();
+  EXPECT_GT(total(0, 2), 0.0);  // tension-positive sigma_xz > 0 for w = gamma z e_x
+  // The mean normal stress is a pressure; single normal components need not be
+  // compressive (the series contact pulls while separating), but the streaming
+  // part -m w'w'/V is negative definite.
+  EXPECT_LT(total.trace(), 0.0);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(result.mean_streaming(k, k), 0.0) << k;
+  EXPECT_TRUE(total.isApprox(total.transpose(), 1e-12));
+}
+
+TEST(ShearBox, SameSceneAndSeedGiveBitwiseTheSameResult) {
+  ShearScene scene = small_scene(0.5, 0.02);
+  scene.steps = 500;
+  const ShearResult a = run_shear(scene);
+  const ShearResult b = run_shear(scene);
+  EXPECT_EQ(a.mean_collisional, b.mean_collisional);
+  EXPECT_EQ(a.mean_streaming, b.mean_streaming);
+  scene.seed = 4;
+  const ShearResult c = run_shear(scene);
+  EXPECT_NE(a.mean_streaming, c.mean_streaming);
+}
+
+TEST(ShearBox, RejectsABoxTooSmallForTheMinimumImage) {
+  ShearScene scene = small_scene(0.5, 0.02);
+  scene.particles = 4;
+  try {
+    validate(scene);
+    FAIL();
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("N = 4"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace shearbench
