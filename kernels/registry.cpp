@@ -3,6 +3,7 @@
 #include <array>
 #include <stdexcept>
 
+#include "aos/aos_kernel.hpp"
 #include "oracle/oracle_kernel.hpp"
 
 namespace shearbench {
@@ -23,6 +24,7 @@ constexpr KernelInfo info_of() {
 // otherwise unreferenced objects.
 constexpr std::array kKernels{
     info_of<OracleKernel>(),
+    info_of<AosKernel>(),
 };
 
 }  // namespace

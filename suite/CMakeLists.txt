@@ -1,5 +1,6 @@
 add_library(shearbench_suite
   src/atomic_file.cpp
+  src/checkpoint_format.cpp
   src/collision.cpp
   src/convergence.cpp
   src/packing.cpp

@@ -3,6 +3,7 @@
 // reproducibility.
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <vector>
 
@@ -153,6 +154,63 @@ TEST(ShearBox, RejectsABoxTooSmallForTheMinimumImage) {
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("N = 4"), std::string::npos) << error.what();
   }
+}
+
+}  // namespace
+}  // namespace shearbench
+
+namespace shearbench {
+namespace {
+
+TEST(ShearCheckpoint, AnInterruptedAndResumedRunEqualsTheStraightRunBitForBit) {
+  ShearScene scene = small_scene(0.5, 0.05);
+  scene.steps = 1200;
+  scene.warmup_steps = 200;
+  const SystemState initial = initial_shear_state(scene);
+  const ShearResult straight = run_shear(scene, initial);
+
+  const auto path = std::filesystem::temp_directory_path() / "shearbench-checkpoint-test.bin";
+  {
+    ShearRun first(scene, initial);
+    first.advance(517);  // mid-run, between samples, with contacts in progress
+    first.write_checkpoint(path);
+  }
+  ShearRun resumed = ShearRun::resume(scene, path);
+  EXPECT_EQ(resumed.step(), 517u);
+  resumed.advance(scene.steps);
+  const ShearResult result = resumed.result();
+  std::filesystem::remove(path);
+
+  EXPECT_EQ(result.mean_collisional, straight.mean_collisional);
+  EXPECT_EQ(result.mean_streaming, straight.mean_streaming);
+  EXPECT_EQ(result.velocity_profile, straight.velocity_profile);
+  ASSERT_EQ(result.samples.size(), straight.samples.size());
+  EXPECT_EQ(result.samples.back().collisional, straight.samples.back().collisional);
+  EXPECT_GT(result.mean_contacts_per_particle, 0.0);
+}
+
+TEST(ShearCheckpoint, RefusesAnotherSceneAndACorruptFile) {
+  ShearScene scene = small_scene(0.5, 0.05);
+  scene.steps = 100;
+  const auto path = std::filesystem::temp_directory_path() / "shearbench-checkpoint-refuse.bin";
+  ShearRun run(scene, initial_shear_state(scene));
+  run.advance(50);
+  run.write_checkpoint(path);
+  ShearScene other = scene;
+  other.shear_rate = 0.06;
+  EXPECT_THROW((void)ShearRun::resume(other, path), std::invalid_argument);
+  // More steps and another kernel are allowed: the run is extended.
+  ShearScene longer = scene;
+  longer.steps = 200;
+  EXPECT_NO_THROW((void)ShearRun::resume(longer, path));
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  try {
+    (void)ShearRun::resume(scene, path);
+    FAIL() << "a truncated checkpoint was accepted";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("truncated"), std::string::npos) << error.what();
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // `shearbench shear`: one sheared periodic box.
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -15,6 +16,7 @@
 #include <shearbench/suite/validate.hpp>
 
 #include "commands.hpp"
+#include "stop_on_signal.hpp"
 #include "json_output.hpp"
 #include "model_option.hpp"
 
@@ -47,7 +49,8 @@ nlohmann::json summary_json(const ShearScene& scene, double ratio, const ShearRe
       {"averaged_samples", result.averaged_samples},
       {"velocity_profile", result.velocity_profile},
       {"rebuilds", result.counters.rebuilds},
-      {"packing_acceptance", result.packing_acceptance},
+      {"packing_acceptance", std::isnan(result.packing_acceptance) ? nlohmann::json(nullptr)
+                                                                   : nlohmann::json(result.packing_acceptance)},
       {"wall_seconds", result.wall_seconds},
       {"particle_steps_per_second", result.particle_steps_per_second},
   };
@@ -88,6 +91,8 @@ void add_shear_command(CLI::App& app) {
     ShearScene scene;
     double ratio = 0.3;
     std::string out;
+    std::string checkpoint;
+    std::uint64_t checkpoint_every = 10000;
     bool json = false;
     bool quiet = false;
   };
@@ -112,6 +117,11 @@ void add_shear_command(CLI::App& app) {
   command->add_option("--packing-sweeps", scene.packing_sweeps, "Random trial moves per particle when packing")
       ->capture_default_str();
   command->add_option("--out", options->out, "Write stress_series.csv, velocity_profile.csv and summary.json here");
+  command->add_option("--checkpoint", options->checkpoint,
+                      "Checkpoint file: resumed from when it exists, written every --checkpoint-every steps, at "
+                      "the end, and on SIGINT/SIGTERM (then the run stops with status 130)");
+  command->add_option("--checkpoint-every", options->checkpoint_every, "Steps between checkpoints")
+      ->capture_default_str();
   command->add_flag("--json", options->json, "Print one JSON object with the parameters and the results");
   command->add_flag("--quiet", options->quiet, "No progress display");
   command->callback([options] {
@@ -120,14 +130,30 @@ void add_shear_command(CLI::App& app) {
     s.law.stiffness = 1.0;
     s.law.dashpot = dashpot_for_ratio(options->ratio);
     validate(s);
-    double acceptance = 0.0;
-    const SystemState initial = initial_shear_state(s, &acceptance);
+    require_at_least("checkpoint interval", static_cast<long long>(options->checkpoint_every), 1);
+    const std::filesystem::path checkpoint = options->checkpoint;
+    const bool resuming = !checkpoint.empty() && std::filesystem::exists(checkpoint);
+    double acceptance = NAN;  // unknown when resuming
+    ShearRun run = resuming ? ShearRun::resume(s, checkpoint) : ShearRun(s, initial_shear_state(s, &acceptance));
     // Only now that the input is known to be good may anything be written.
     if (!options->out.empty()) std::filesystem::create_directories(options->out);
-    Progress progress("shear", s.steps, !options->quiet && Progress::terminal());
-    ShearResult result = run_shear(s, initial, [&](std::uint64_t step) { progress.update(step); });
-    result.packing_acceptance = acceptance;
+    const StopOnSignal stop(!checkpoint.empty());
+    Progress progress(resuming ? fmt::format("shear (resumed at step {})", run.step()) : std::string("shear"),
+                      s.steps, !options->quiet && Progress::terminal());
+    while (!run.finished()) {
+      run.advance(run.step() + options->checkpoint_every, [&](std::uint64_t step) { progress.update(step); },
+                  &stop.requested());
+      if (!checkpoint.empty()) run.write_checkpoint(checkpoint);
+      if (stop.requested()) {
+        progress.finish();
+        fmt::print(stderr, "shearbench: interrupted at step {} of {}; checkpoint {} written: rerun the same "
+                           "command to resume\n", run.step(), s.steps, checkpoint.string());
+        std::exit(130);
+      }
+    }
     progress.finish();
+    ShearResult result = run.result();
+    result.packing_acceptance = acceptance;
     const nlohmann::json summary = summary_json(s, options->ratio, result);
     if (!options->out.empty()) {
       const std::filesystem::path dir = options->out;

@@ -8,6 +8,8 @@
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/packing.hpp>
 
+#include "checkpoint_format.hpp"
+
 namespace shearbench {
 
 SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance) {
@@ -24,29 +26,64 @@ SystemState initial_shear_state(const ShearScene& scene, double* packing_accepta
   return state;
 }
 
-ShearResult run_shear(const ShearScene& scene, const StepObserver& observer) {
-  double acceptance = 0.0;
-  const SystemState initial = initial_shear_state(scene, &acceptance);
-  ShearResult result = run_shear(scene, initial, observer);
-  result.packing_acceptance = acceptance;
-  return result;
+struct ShearRun::Impl {
+  ShearScene scene;
+  std::unique_ptr<Kernel> kernel;
+  ShearProgress progress;  // everything a checkpoint must carry besides the state
+  KernelCounters counted;  // of this kernel object's counters, already added to progress
+};
+
+ShearRun::ShearRun(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ShearRun::ShearRun(ShearRun&&) noexcept = default;
+ShearRun& ShearRun::operator=(ShearRun&&) noexcept = default;
+ShearRun::~ShearRun() = default;
+
+ShearRun::ShearRun(const ShearScene& scene, const SystemState& initial) : impl_(std::make_unique<Impl>()) {
+  validate(scene);
+  impl_->scene = scene;
+  impl_->kernel = make_kernel(scene.kernel, scene.kernel_setup());
+  impl_->kernel->load(initial);
+  impl_->progress.step = initial.step;
+  impl_->progress.profile_velocity_sum.assign(scene.profile_bins, 0.0);
+  impl_->progress.profile_count.assign(scene.profile_bins, 0.0);
 }
 
-ShearResult run_shear(const ShearScene& scene, const SystemState& initial, const StepObserver& observer) {
+ShearRun ShearRun::resume(const ShearScene& scene, const std::filesystem::path& checkpoint) {
   validate(scene);
-  ShearResult result;
-  const KernelSetup setup = scene.kernel_setup();
-  auto kernel = make_kernel(scene.kernel, setup);
-  kernel->load(initial);
-  result.side = setup.box.side;
+  ShearCheckpoint saved = read_checkpoint(checkpoint);
+  const std::string expected = scene_fingerprint(scene);
+  if (saved.scene != expected) {
+    throw std::invalid_argument(fmt::format("checkpoint {} belongs to another scene:\n  checkpoint: {}\n  this run:   {}",
+                                            checkpoint.string(), saved.scene, expected));
+  }
+  if (saved.progress.step > scene.steps) {
+    throw std::invalid_argument(fmt::format("steps = {} is out of range for resuming {}: it must be at least {}",
+                                            scene.steps, checkpoint.string(), saved.progress.step));
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->scene = scene;
+  impl->kernel = make_kernel(scene.kernel, scene.kernel_setup());
+  impl->kernel->load(saved.state);
+  impl->progress = std::move(saved.progress);
+  return ShearRun(std::move(impl));
+}
 
-  const double volume = setup.box.volume();
+std::uint64_t ShearRun::step() const noexcept { return impl_->progress.step; }
+bool ShearRun::finished() const noexcept { return impl_->progress.step >= impl_->scene.steps; }
+
+void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, const std::atomic<bool>* stop) {
+  const ShearScene& scene = impl_->scene;
+  ShearProgress& p = impl_->progress;
+  const double volume = scene.kernel_setup().box.volume();
   const auto particles = static_cast<double>(scene.particles);
-  std::vector<double> profile_sum(scene.profile_bins, 0.0), profile_count(scene.profile_bins, 0.0);
+  last_step = std::min(last_step, scene.steps);
   const auto start = std::chrono::steady_clock::now();
-  for (std::uint64_t step = 1; step <= scene.steps; ++step) {
+  const std::uint64_t first_step = p.step;
+  while (p.step < last_step && !(stop && stop->load(std::memory_order_relaxed))) {
+    const std::uint64_t step = p.step + 1;
     const bool sampled = step % scene.sample_every == 0;
-    const StepSample sample = kernel->step(sampled);
+    const StepSample sample = impl_->kernel->step(sampled);
+    p.step = step;
     if (sampled) {
       if (!sample.contact_virial.allFinite() || !sample.kinetic.allFinite()) {
         throw std::runtime_error(fmt::format("the run went unstable: non-finite stress at step {} (t = {} T_n)",
@@ -60,33 +97,71 @@ ShearResult run_shear(const ShearScene& scene, const SystemState& initial, const
       s.streaming = -sample.kinetic / volume;
       s.contacts_per_particle = 2.0 * static_cast<double>(sample.contacts) / particles;
       if (step > scene.warmup_steps) {
-        result.mean_collisional += s.collisional;
-        result.mean_streaming += s.streaming;
-        result.mean_contacts_per_particle += s.contacts_per_particle;
+        p.sum_collisional += s.collisional;
+        p.sum_streaming += s.streaming;
+        p.sum_contacts_per_particle += s.contacts_per_particle;
         for (std::size_t b = 0; b < scene.profile_bins; ++b) {
-          profile_sum[b] += sample.profile_velocity_sum[b];
-          profile_count[b] += sample.profile_count[b];
+          p.profile_velocity_sum[b] += sample.profile_velocity_sum[b];
+          p.profile_count[b] += sample.profile_count[b];
         }
-        ++result.averaged_samples;
+        ++p.averaged_samples;
       }
-      result.samples.push_back(s);
+      p.samples.push_back(s);
     }
     if (observer) observer(step);
   }
-  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.counters = kernel->counters();
-  result.particle_steps_per_second =
-      result.wall_seconds > 0.0 ? particles * static_cast<double>(scene.steps) / result.wall_seconds : 0.0;
-  if (result.averaged_samples > 0) {
-    const auto count = static_cast<double>(result.averaged_samples);
-    result.mean_collisional /= count;
-    result.mean_streaming /= count;
-    result.mean_contacts_per_particle /= count;
+  p.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  p.timed_steps += p.step - first_step;
+  const KernelCounters now = impl_->kernel->counters();
+  p.rebuilds += now.rebuilds - impl_->counted.rebuilds;
+  p.contact_updates += now.contact_updates - impl_->counted.contact_updates;
+  impl_->counted = now;
+}
+
+void ShearRun::write_checkpoint(const std::filesystem::path& path) const {
+  ShearCheckpoint checkpoint;
+  checkpoint.scene = scene_fingerprint(impl_->scene);
+  impl_->kernel->save(checkpoint.state);
+  checkpoint.progress = impl_->progress;
+  shearbench::write_checkpoint(path, checkpoint);
+}
+
+ShearResult ShearRun::result() const {
+  const ShearScene& scene = impl_->scene;
+  const ShearProgress& p = impl_->progress;
+  ShearResult result;
+  result.side = scene.box_side();
+  result.samples = p.samples;
+  result.averaged_samples = p.averaged_samples;
+  if (p.averaged_samples > 0) {
+    const auto count = static_cast<double>(p.averaged_samples);
+    result.mean_collisional = p.sum_collisional / count;
+    result.mean_streaming = p.sum_streaming / count;
+    result.mean_contacts_per_particle = p.sum_contacts_per_particle / count;
   }
   result.velocity_profile.resize(scene.profile_bins);
   for (std::size_t b = 0; b < scene.profile_bins; ++b) {
-    result.velocity_profile[b] = profile_count[b] > 0.0 ? profile_sum[b] / profile_count[b] : 0.0;
+    result.velocity_profile[b] = p.profile_count[b] > 0.0 ? p.profile_velocity_sum[b] / p.profile_count[b] : 0.0;
   }
+  result.counters = {p.step, p.rebuilds, p.contact_updates};
+  result.wall_seconds = p.wall_seconds;
+  result.particle_steps_per_second =
+      p.wall_seconds > 0.0 ? static_cast<double>(scene.particles) * static_cast<double>(p.timed_steps) / p.wall_seconds
+                           : 0.0;
+  return result;
+}
+
+ShearResult run_shear(const ShearScene& scene, const SystemState& initial, const StepObserver& observer) {
+  ShearRun run(scene, initial);
+  run.advance(scene.steps, observer);
+  return run.result();
+}
+
+ShearResult run_shear(const ShearScene& scene, const StepObserver& observer) {
+  double acceptance = 0.0;
+  const SystemState initial = initial_shear_state(scene, &acceptance);
+  ShearResult result = run_shear(scene, initial, observer);
+  result.packing_acceptance = acceptance;
   return result;
 }
 

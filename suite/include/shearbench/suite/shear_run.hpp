@@ -7,8 +7,11 @@
 // shear the normal components are negative and sigma_xz > 0 for w = gamma z e_x.
 // Units: stress m / (a T_n^2); time T_n.
 
+#include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <shearbench/kernels/kernel.hpp>
@@ -48,6 +51,39 @@ struct ShearResult {
 
 // Called after each step with the number of steps done.
 using StepObserver = std::function<void(std::uint64_t)>;
+
+// A shear run that can stop at any step, write a checkpoint and be resumed
+// from it with bitwise the same continuation for deterministic kernels.
+class ShearRun {
+ public:
+  // A fresh run from the given state (normally initial_shear_state's).
+  ShearRun(const ShearScene& scene, const SystemState& initial);
+  ShearRun(ShearRun&&) noexcept;
+  ShearRun& operator=(ShearRun&&) noexcept;
+  ~ShearRun();
+
+  // Resumes a run from a checkpoint written by write_checkpoint. The scene may
+  // differ from the checkpointed one only in steps, kernel and threads; anything
+  // else is refused with std::invalid_argument naming the differing scenes.
+  [[nodiscard]] static ShearRun resume(const ShearScene& scene, const std::filesystem::path& checkpoint);
+
+  // Steps until `last_step` (at most scene.steps) or until *stop becomes true,
+  // checked between steps.
+  void advance(std::uint64_t last_step, const StepObserver& observer = {},
+               const std::atomic<bool>* stop = nullptr);
+
+  [[nodiscard]] std::uint64_t step() const noexcept;
+  [[nodiscard]] bool finished() const noexcept;
+  // Atomic (temporary file, then rename): state, samples and averages so far.
+  void write_checkpoint(const std::filesystem::path& path) const;
+  // Averages over the samples after the warm-up taken so far.
+  [[nodiscard]] ShearResult result() const;
+
+ private:
+  struct Impl;
+  explicit ShearRun(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 // Runs the scene from the given state (normally initial_shear_state's).
 [[nodiscard]] ShearResult run_shear(const ShearScene& scene, const SystemState& initial,

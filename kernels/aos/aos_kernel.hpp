@@ -1,0 +1,127 @@
+#pragma once
+// The `aos` kernel: array-of-structs particles, a Verlet half list with a skin
+// built in O(N) from a Lees-Edwards cell grid, the force history stored in the
+// list entries, OpenMP on up to 2 threads. Units: physics/units.hpp.
+//
+// List. Pairs within r0 + skin, one entry per pair under its lower storage
+// index, each row sorted by partner. Rebuilt only when list_staleness.hpp says
+// a contact may have been missed, with the non-affine displacement measured
+// exactly as the oracle measures it. At a rebuild the particles may be re-sorted
+// by cell (z slabs) for locality; their ids travel with them, so save() returns
+// the state indexed by the original ids.
+//
+// History. Each entry carries the pair's force and an in-contact flag. A rebuild
+// looks every new pair up by its particle ids among the contacts of the old list
+// (a per-particle index of old contacts keyed by the lower id), so neither the
+// re-sort nor a change of which particle owns the entry can lose or alter f.
+//
+// Threads and races. Contributions to a particle's net force are summed in one
+// fixed order: its own row (ascending partner), then the rows below it in
+// descending order. Serially that is what processing rows from the top down
+// gives. With T threads each thread owns a contiguous range of rows/particles
+// and walks it from the top down; a pair whose partner lies in a higher thread's
+// range is not written but deferred (partner, f n) and, after a barrier, the
+// owner adds the deferred contributions of the lower threads, the nearest range
+// first. No two threads write one particle, the history of a pair is written
+// only by the owner of its row, and every sum has the same order for any thread
+// count, so results are bitwise identical for 1 and 2 threads. Sampled sums are
+// accumulated per fixed block of 256 particles and added in block order for the
+// same reason.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include <shearbench/kernels/kernel.hpp>
+
+#include "aos/lees_edwards_cells.hpp"
+
+namespace shearbench {
+
+struct AosOptions {
+  // Re-order particles by cell at every rebuild (spatial locality).
+  bool sort_at_rebuild = true;
+};
+
+class AosKernel {
+ public:
+  static constexpr std::string_view name = "aos";
+  static constexpr std::string_view description =
+      "array-of-structs, cell-built Verlet half list with skin, history in the list entries, "
+      "OpenMP with deferred cross-range forces (bitwise identical for 1 and 2 threads)";
+  static constexpr int max_threads = 2;
+
+  explicit AosKernel(const KernelSetup& setup) : AosKernel(setup, AosOptions{}) {}
+  AosKernel(const KernelSetup& setup, AosOptions options);
+
+  void load(const SystemState& state);
+  void save(SystemState& state) const;
+  StepSample step(bool sample);
+  [[nodiscard]] KernelCounters counters() const { return counters_; }
+
+ private:
+  // One cache line: what the pair loop reads of a partner, plus what the kick
+  // needs, so that a partner costs one line.
+  struct alignas(64) Particle {
+    Vec3 position;
+    Vec3 velocity;        // at step - 1/2
+    double build_height;  // z at the last list build, moved with z-wraps
+    std::uint32_t id;     // index in SystemState
+  };
+
+  struct Neighbour {
+    std::uint32_t partner;     // storage index, above the row's
+    std::uint32_t in_contact;  // 1 if the pair was within r0 at the last evaluation
+    double force;              // f at the last evaluation (valid when in_contact)
+  };
+
+  struct DeferredForce {
+    std::uint32_t particle;
+    Vec3 force;  // to add to the particle's net force
+  };
+
+  static constexpr std::size_t kBlock = 256;  // particles per sampling block
+
+  template <ContactModel Model, bool Sample>
+  StepSample step_with();
+  double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
+  template <ContactModel Model, bool Sample>
+  std::uint64_t evaluate_range(int thread, double offset);
+  void apply_deferred(int thread);
+  void sample_particles(int thread);
+  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared) const;
+  void rebuild(double offset, const std::vector<ContactRecord>& history);
+  [[nodiscard]] std::vector<ContactRecord> current_contacts() const;
+
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept;
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
+
+  KernelSetup setup_;
+  AosOptions options_;
+  aos::LeesEdwardsCells cells_;
+  std::uint64_t step_ = 0;
+
+  std::vector<Particle> particles_;  // storage order
+  std::vector<Vec3> force_;          // net contact force at step
+  std::vector<Vec3> nonaffine_displacement_;  // since the last build
+
+  std::vector<std::uint32_t> row_start_;  // CSR over storage index, size N + 1
+  std::vector<Neighbour> neighbours_;
+  std::uint64_t build_step_ = 0;
+
+  // Scratch reused between rebuilds and steps.
+  std::vector<std::uint32_t> cell_of_;
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::uint32_t> cell_members_;
+  std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
+  std::vector<StepSample> block_samples_;
+  std::array<double, 8> thread_max_displacement_{};
+  std::array<std::uint64_t, 8> thread_contacts_{};
+
+  KernelCounters counters_;
+};
+
+static_assert(ContactKernel<AosKernel>);
+
+}  // namespace shearbench

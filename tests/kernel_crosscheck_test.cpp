@@ -1,0 +1,470 @@
+// Every registered kernel against the oracle, on every thread count it allows:
+// one step from random packings, short sheared trajectories, force history
+// across list rebuilds in the middle of contacts, and a race test on a lattice.
+//
+// Comparisons are normwise: a field (positions, velocities, net forces, contact
+// forces) differs from the oracle's by at most `rel` times the field's largest
+// magnitude, component by component. A per-element relative test would be
+// meaningless for components that are zero up to round-off (net forces of a
+// particle whose contacts nearly cancel). Contact lists must hold the same pairs.
+// Units: a = 1, m = 1, K = 1 (T_n = 1).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/shear_run.hpp>
+
+namespace shearbench {
+namespace {
+
+struct KernelCase {
+  std::string name;
+  int threads;
+};
+
+std::vector<KernelCase> kernel_cases() {
+  std::vector<KernelCase> cases;
+  for (const KernelInfo& info : registered_kernels()) {
+    if (info.name == "oracle") continue;
+    for (int t = 1; t <= info.max_threads; ++t) cases.push_back({std::string(info.name), t});
+  }
+  return cases;
+}
+
+// Kernels that claim bitwise identical results for every thread count.
+const std::set<std::string> kThreadInvariantKernels = {"aos"};
+
+std::string case_name(const ::testing::TestParamInfo<KernelCase>& info) {
+  std::string name = info.param.name + "_" + std::to_string(info.param.threads) + "threads";
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
+// A sheared scene packed for bare spheres (r0 = 2) but run with coated ones
+// (r0 = 2 + 2h): every pair closer than the coated contact distance starts
+// pre-compressed, in contact.
+ShearScene scene_for(std::size_t particles, double phi, ContactModel model) {
+  ShearScene scene;
+  scene.particles = particles;
+  scene.volume_fraction = phi;
+  scene.model = model;
+  scene.law = {1.0, 1.0 / 0.3, 2.0};
+  scene.shear_rate = 0.02;
+  scene.dt = 0.02;
+  scene.packing_sweeps = 30;
+  scene.seed = 7;
+  scene.skin = 0.3;
+  return scene;
+}
+
+struct Prepared {
+  KernelSetup setup;
+  SystemState state;
+};
+
+// Random packing, random velocity fluctuations, a time far from zero (so the
+// Lees-Edwards offset is a fraction of L), coated contact distance, and some
+// oracle steps so that contacts carry a history.
+Prepared prepare(std::size_t particles, double phi, ContactModel model, int oracle_steps, double coated_r0 = 2.06,
+                 std::uint64_t seed = 11) {
+  ShearScene scene = scene_for(particles, phi, model);
+  SystemState state = initial_shear_state(scene);
+  KernelSetup setup = scene.kernel_setup();
+  setup.law.contact_distance = coated_r0;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> fluctuation(0.0, 0.05);
+  for (Vec3& v : state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
+  state.step = 123457;
+  auto oracle = make_kernel("oracle", setup);
+  oracle->load(state);
+  for (int s = 0; s < oracle_steps; ++s) oracle->step(false);
+  oracle->save(state);
+  return {setup, state};
+}
+
+double max_norm(const std::vector<Vec3>& field) {
+  double m = 0.0;
+  for (const Vec3& v : field) m = std::max(m, v.cwiseAbs().maxCoeff());
+  return m;
+}
+
+// Largest component-wise difference over the field's largest magnitude.
+double normwise_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double diff = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) diff = std::max(diff, (a[k] - b[k]).cwiseAbs().maxCoeff());
+  const double scale = std::max(max_norm(a), max_norm(b));
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+// Positions compared through the minimum image, so that a particle wrapped in
+// one run and not (yet) in the other by a round-off difference at a face is not
+// counted as a difference of L.
+double position_difference(const LeesEdwardsBox& box, double offset, const SystemState& a, const SystemState& b) {
+  double diff = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff = std::max(diff, minimum_image(box, offset, a.position[k] - b.position[k]).vector.cwiseAbs().maxCoeff());
+  }
+  return diff / box.side;
+}
+
+// Velocities relative to the mean flow, which do not jump at a z wrap.
+std::vector<Vec3> peculiar_velocities(const LeesEdwardsBox& box, const SystemState& s) {
+  std::vector<Vec3> w(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    w[k] = s.velocity[k];
+    w[k].x() -= box.shear_rate * s.position[k].z();
+  }
+  return w;
+}
+
+struct ContactComparison {
+  bool same_pairs = true;
+  std::size_t oracle_contacts = 0;
+  std::size_t kernel_contacts = 0;
+  std::string first_mismatch;
+  double force_difference = 0.0;  // normwise, over the largest |f|
+};
+
+ContactComparison compare_contacts(const SystemState& oracle, const SystemState& kernel) {
+  ContactComparison c;
+  c.oracle_contacts = oracle.contacts.size();
+  c.kernel_contacts = kernel.contacts.size();
+  auto sorted = [](std::vector<ContactRecord> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  const std::vector<ContactRecord> a = sorted(oracle.contacts), b = sorted(kernel.contacts);
+  double scale = 0.0, diff = 0.0;
+  std::size_t ia = 0, ib = 0;
+  while (ia < a.size() || ib < b.size()) {
+    if (ib == b.size() || (ia < a.size() && a[ia] < b[ib])) {
+      if (c.same_pairs) c.first_mismatch = "oracle only: " + std::to_string(a[ia].i) + "-" + std::to_string(a[ia].j);
+      c.same_pairs = false;
+      ++ia;
+    } else if (ia == a.size() || b[ib] < a[ia]) {
+      if (c.same_pairs) c.first_mismatch = "kernel only: " + std::to_string(b[ib].i) + "-" + std::to_string(b[ib].j);
+      c.same_pairs = false;
+      ++ib;
+    } else {
+      scale = std::max({scale, std::fabs(a[ia].force), std::fabs(b[ib].force)});
+      diff = std::max(diff, std::fabs(a[ia].force - b[ib].force));
+      ++ia;
+      ++ib;
+    }
+  }
+  c.force_difference = scale > 0.0 ? diff / scale : diff;
+  return c;
+}
+
+// Velocity change over the last step with the jump of a z wrap taken out: the
+// kick dt F / m by the net force at the step before, as each kernel computed it.
+std::vector<Vec3> kicks(const LeesEdwardsBox& box, const SystemState& before, const SystemState& after) {
+  std::vector<Vec3> kick(before.size());
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    kick[k] = after.velocity[k] - before.velocity[k];
+    const double dz = after.position[k].z() - before.position[k].z();
+    if (dz > box.side / 2) kick[k].x() -= box.image_velocity();  // wrapped downwards through z = 0
+    if (dz < -box.side / 2) kick[k].x() += box.image_velocity();
+  }
+  return kick;
+}
+
+double matrix_difference(const Mat3& a, const Mat3& b) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  const double diff = (a - b).cwiseAbs().maxCoeff();
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+class KernelCrosscheck : public ::testing::TestWithParam<KernelCase> {
+ protected:
+  [[nodiscard]] std::unique_ptr<Kernel> make(KernelSetup setup) const {
+    setup.threads = GetParam().threads;
+    return make_kernel(GetParam().name, setup);
+  }
+};
+
+struct OneStepCase {
+  std::size_t particles;
+  double phi;
+};
+
+TEST_P(KernelCrosscheck, OneStepMatchesTheOracleAtRelative1e12) {
+  // 32 particles give a 2-cell grid, where the stencil wraps onto itself.
+  const OneStepCase cases[] = {{500, 0.3}, {500, 0.5}, {500, 0.64}, {32, 0.5}};
+  constexpr double kRel = 1e-12;
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    for (const OneStepCase& c : cases) {
+      SCOPED_TRACE(std::string(to_string(model)) + " N = " + std::to_string(c.particles) +
+                   " phi = " + std::to_string(c.phi));
+      const Prepared p = prepare(c.particles, c.phi, model, 25);
+      ASSERT_GT(p.state.contacts.size(), 0u) << "the prepared state must have contacts with history";
+      auto oracle = make_kernel("oracle", p.setup);
+      auto kernel = make(p.setup);
+      oracle->load(p.state);
+      kernel->load(p.state);
+
+      // Load and save give the state back unchanged.
+      SystemState round_trip;
+      kernel->save(round_trip);
+      EXPECT_EQ(round_trip.step, p.state.step);
+      EXPECT_EQ(round_trip.position, p.state.position);
+      EXPECT_EQ(round_trip.velocity, p.state.velocity);
+      EXPECT_EQ(round_trip.contacts, p.state.contacts);
+
+      const StepSample so = oracle->step(true);
+      const StepSample sk = kernel->step(true);
+      SystemState o1, k1;
+      oracle->save(o1);
+      kernel->save(k1);
+      const double offset = p.setup.box.offset(o1.step, p.setup.dt);
+      EXPECT_EQ(k1.step, o1.step);
+      EXPECT_LE(position_difference(p.setup.box, offset, o1, k1), kRel);
+      EXPECT_LE(normwise_difference(o1.velocity, k1.velocity), kRel);
+      const ContactComparison cc = compare_contacts(o1, k1);
+      EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch << " (" << cc.oracle_contacts << " vs " << cc.kernel_contacts
+                                 << " contacts)";
+      EXPECT_LE(cc.force_difference, kRel);
+      EXPECT_TRUE(std::is_sorted(k1.contacts.begin(), k1.contacts.end()));
+      for (const ContactRecord& r : k1.contacts) EXPECT_LT(r.i, r.j);
+      EXPECT_EQ(sk.contacts, so.contacts);
+      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), kRel);
+      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), kRel);
+
+      // The net forces after the step show in the next kick.
+      oracle->step(false);
+      kernel->step(false);
+      SystemState o2, k2;
+      oracle->save(o2);
+      kernel->save(k2);
+      const std::vector<Vec3> kick_oracle = kicks(p.setup.box, o1, o2);
+      ASSERT_GT(max_norm(kick_oracle), 0.0);
+      EXPECT_LE(normwise_difference(kick_oracle, kicks(p.setup.box, k1, k2)), kRel);
+    }
+  }
+}
+
+// Trajectories diverge chaotically from round-off, so the tolerance grows with
+// time, by a decade per 200 steps from 1e-12. Observed for `aos` (regrouped
+// net-force sums only): 2e-16 after 20 steps, 3e-14 after 400.
+double growing_tolerance(int steps) { return 1e-12 * std::pow(10.0, steps / 200.0); }
+
+TEST_P(KernelCrosscheck, ShortShearedTrajectoryFollowsTheOracle) {
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    SCOPED_TRACE(std::string(to_string(model)));
+    const Prepared p = prepare(500, 0.55, model, 0);
+    auto oracle = make_kernel("oracle", p.setup);
+    auto kernel = make(p.setup);
+    oracle->load(p.state);
+    kernel->load(p.state);
+    constexpr int kSteps = 400, kEvery = 20;
+    for (int s = 1; s <= kSteps; ++s) {
+      const bool sampled = s % kEvery == 0;
+      const StepSample so = oracle->step(sampled);
+      const StepSample sk = kernel->step(sampled);
+      if (!sampled) continue;
+      SCOPED_TRACE("step " + std::to_string(s));
+      const double tolerance = growing_tolerance(s);
+      SystemState o, k;
+      oracle->save(o);
+      kernel->save(k);
+      const double offset = p.setup.box.offset(o.step, p.setup.dt);
+      EXPECT_LE(position_difference(p.setup.box, offset, o, k), tolerance);
+      EXPECT_LE(normwise_difference(peculiar_velocities(p.setup.box, o), peculiar_velocities(p.setup.box, k)),
+                tolerance);
+      const ContactComparison cc = compare_contacts(o, k);
+      EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch;
+      EXPECT_LE(cc.force_difference, tolerance);
+      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), tolerance);
+      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), tolerance);
+      if (::testing::Test::HasFailure()) return;
+    }
+    EXPECT_GT(kernel->counters().rebuilds, 1u) << "the trajectory should cross list rebuilds";
+  }
+}
+
+// Contacts of the series model last about 110 steps here; with a skin of 0.02
+// (and of 0: a rebuild every step) the list is rebuilt many times within each
+// contact. A lost or reset history would change f at once by far more than the
+// tolerance.
+TEST_P(KernelCrosscheck, HistorySurvivesRebuildsInTheMiddleOfContacts) {
+  for (const double skin : {0.0, 0.02}) {
+    SCOPED_TRACE("skin " + std::to_string(skin));
+    Prepared p = prepare(400, 0.55, ContactModel::series, 15);
+    p.setup.skin = skin;
+    auto oracle = make_kernel("oracle", p.setup);
+    auto kernel = make(p.setup);
+    oracle->load(p.state);
+    kernel->load(p.state);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> alive;
+    for (const ContactRecord& c : p.state.contacts) alive.insert({c.i, c.j});
+    std::size_t kept_across_rebuilds = 0;
+    for (int s = 1; s <= 100; ++s) {
+      const std::uint64_t rebuilds_before = kernel->counters().rebuilds;
+      oracle->step(false);
+      kernel->step(false);
+      SystemState o, k;
+      oracle->save(o);
+      kernel->save(k);
+      const ContactComparison cc = compare_contacts(o, k);
+      ASSERT_TRUE(cc.same_pairs) << "step " << s << ": " << cc.first_mismatch;
+      ASSERT_LE(cc.force_difference, growing_tolerance(s)) << "step " << s;
+      std::set<std::pair<std::uint32_t, std::uint32_t>> now;
+      for (const ContactRecord& c : k.contacts) now.insert({c.i, c.j});
+      if (kernel->counters().rebuilds > rebuilds_before) {
+        for (const auto& pair : now) kept_across_rebuilds += alive.count(pair);
+      }
+      alive = std::move(now);
+    }
+    EXPECT_GE(kernel->counters().rebuilds, skin == 0.0 ? 100u : 5u);
+    EXPECT_GT(kept_across_rebuilds, 100u) << "contacts should have lived through rebuilds";
+  }
+}
+
+// Two particles meet head-on while the list is rebuilt every step (skin 0); the
+// whole collision, force by force, must equal the oracle's.
+TEST_P(KernelCrosscheck, HeadOnCollisionWithARebuildEveryStepMatchesTheOracle) {
+  KernelSetup setup;
+  setup.model = ContactModel::series;
+  setup.law = {1.0, 1.0 / 0.3, 2.0};
+  setup.dt = 0.02;
+  setup.box = {12.0, 0.0};
+  setup.skin = 0.0;
+  SystemState state;
+  state.position = {Vec3(5.0, 6.0, 6.0), Vec3(7.1, 6.0, 6.0), Vec3(1.0, 1.0, 1.0)};
+  state.velocity = {Vec3(0.1, 0.0, 0.0), Vec3(-0.1, 0.0, 0.0), Vec3::Zero()};
+  auto oracle = make_kernel("oracle", setup);
+  auto kernel = make(setup);
+  oracle->load(state);
+  kernel->load(state);
+  int contact_steps = 0;
+  for (int s = 0; s < 300; ++s) {
+    oracle->step(false);
+    kernel->step(false);
+    SystemState o, k;
+    oracle->save(o);
+    kernel->save(k);
+    ASSERT_EQ(o.contacts.size(), k.contacts.size()) << "step " << s;
+    if (!o.contacts.empty()) {
+      ++contact_steps;
+      ASSERT_EQ(k.contacts[0].i, 0u);
+      ASSERT_EQ(k.contacts[0].j, 1u);
+      ASSERT_NEAR(k.contacts[0].force, o.contacts[0].force, 1e-12 * std::fabs(o.contacts[0].force)) << "step " << s;
+    }
+  }
+  EXPECT_GT(contact_steps, 50);
+  EXPECT_GE(kernel->counters().rebuilds, 300u);
+}
+
+// A simple cubic lattice, spacing 31/16 (exact in binary, so every pair has
+// bitwise the same separation), overlapping with r0 = 2, all pairs carrying the
+// same history and no velocity: every particle's net force is exactly zero, so a
+// lost update from a write race shows as a non-zero velocity.
+TEST_P(KernelCrosscheck, LatticeNetForcesAreExactlyZeroWithoutRaces) {
+  constexpr int kSide = 16;
+  constexpr double kSpacing = 31.0 / 16.0;
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    SCOPED_TRACE(std::string(to_string(model)));
+    KernelSetup setup;
+    setup.model = model;
+    setup.law = {1.0, 1.0 / 0.3, 2.0};
+    setup.dt = 0.02;
+    setup.box = {kSide * kSpacing, 0.0};
+    setup.skin = 0.3;
+    SystemState state;
+    auto index = [](int x, int y, int z) { return static_cast<std::uint32_t>((z * kSide + y) * kSide + x); };
+    for (int z = 0; z < kSide; ++z)
+      for (int y = 0; y < kSide; ++y)
+        for (int x = 0; x < kSide; ++x) {
+          state.position.emplace_back((x + 0.5) * kSpacing, (y + 0.5) * kSpacing, (z + 0.5) * kSpacing);
+          state.velocity.emplace_back(Vec3::Zero());
+        }
+    for (int z = 0; z < kSide; ++z)
+      for (int y = 0; y < kSide; ++y)
+        for (int x = 0; x < kSide; ++x) {
+          const std::uint32_t i = index(x, y, z);
+          for (const std::uint32_t j :
+               {index((x + 1) % kSide, y, z), index(x, (y + 1) % kSide, z), index(x, y, (z + 1) % kSide)}) {
+            state.contacts.push_back({std::min(i, j), std::max(i, j), 0.05});
+          }
+        }
+    std::sort(state.contacts.begin(), state.contacts.end());
+    auto kernel = make(setup);
+    kernel->load(state);
+    for (int s = 0; s < 3; ++s) kernel->step(false);
+    SystemState after;
+    kernel->save(after);
+    EXPECT_EQ(after.contacts.size(), state.contacts.size());
+    std::size_t moved = 0;
+    for (std::size_t k = 0; k < after.size(); ++k) {
+      moved += after.velocity[k] != Vec3::Zero() || after.position[k] != state.position[k];
+    }
+    EXPECT_EQ(moved, 0u);
+    const double f = after.contacts.front().force;
+    for (const ContactRecord& c : after.contacts) ASSERT_EQ(c.force, f);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(RegisteredKernels, KernelCrosscheck, ::testing::ValuesIn(kernel_cases()), case_name);
+
+// Kernels that claim it give bitwise the same trajectory on every thread count.
+TEST(KernelDeterminism, ThreadInvariantKernelsAreBitwiseIdenticalForEveryThreadCount) {
+  for (const KernelInfo& info : registered_kernels()) {
+    if (!kThreadInvariantKernels.contains(std::string(info.name)) || info.max_threads < 2) continue;
+    SCOPED_TRACE(std::string(info.name));
+    // Several thousand particles, so that every thread owns a real range.
+    const Prepared p = prepare(4000, 0.6, ContactModel::series, 0);
+    std::vector<SystemState> finals;
+    std::vector<Mat3> virials;
+    for (int t = 1; t <= info.max_threads; ++t) {
+      KernelSetup setup = p.setup;
+      setup.threads = t;
+      auto kernel = make_kernel(info.name, setup);
+      kernel->load(p.state);
+      Mat3 virial = Mat3::Zero();
+      for (int s = 1; s <= 150; ++s) {
+        const StepSample sample = kernel->step(s % 10 == 0);
+        if (s % 10 == 0) virial += sample.contact_virial + sample.kinetic;
+      }
+      SystemState state;
+      kernel->save(state);
+      EXPECT_GE(kernel->counters().rebuilds, 2u);
+      finals.push_back(std::move(state));
+      virials.push_back(virial);
+    }
+    for (std::size_t t = 1; t < finals.size(); ++t) {
+      EXPECT_EQ(finals[t].position, finals[0].position) << t + 1 << " threads";
+      EXPECT_EQ(finals[t].velocity, finals[0].velocity) << t + 1 << " threads";
+      EXPECT_EQ(finals[t].contacts, finals[0].contacts) << t + 1 << " threads";
+      EXPECT_EQ(virials[t], virials[0]) << t + 1 << " threads";
+    }
+  }
+}
+
+// A kernel run twice on one thread count gives the same result.
+TEST_P(KernelCrosscheck, IsDeterministicForAGivenThreadCount) {
+  const Prepared p = prepare(2000, 0.6, ContactModel::series, 0);
+  std::vector<SystemState> runs;
+  for (int r = 0; r < 2; ++r) {
+    auto kernel = make(p.setup);
+    kernel->load(p.state);
+    for (int s = 0; s < 100; ++s) kernel->step(false);
+    SystemState state;
+    kernel->save(state);
+    runs.push_back(std::move(state));
+  }
+  EXPECT_EQ(runs[1].position, runs[0].position);
+  EXPECT_EQ(runs[1].velocity, runs[0].velocity);
+  EXPECT_EQ(runs[1].contacts, runs[0].contacts);
+}
+
+}  // namespace
+}  // namespace shearbench
