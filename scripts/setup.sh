@@ -8,7 +8,7 @@ packages=(
   cmake g++ make git pkg-config
   libgomp1 libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
-  gnuplot-nox
+  gnuplot-nox python3
 )
 missing=()
 for package in "${packages[@]}"; do

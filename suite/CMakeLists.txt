@@ -14,3 +14,4 @@ target_link_libraries(shearbench_suite PUBLIC shearbench_kernels shearbench_refe
                                        PRIVATE shearbench_options)
 
 add_subdirectory(cli)
+add_subdirectory(bench)

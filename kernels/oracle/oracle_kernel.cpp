@@ -91,6 +91,16 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
   history_ = std::move(next_history);
 }
 
+void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
+  if (setup_.model == ContactModel::series) {
+    evaluate_contacts<ContactModel::series>(offset, sample);
+  } else {
+    evaluate_contacts<ContactModel::parallel>(offset, sample);
+  }
+}
+
+void OracleKernel::evaluate_forces() { evaluate_contacts(setup_.box.offset(step_, setup_.dt), nullptr); }
+
 StepSample OracleKernel::step(bool sample) {
   const double dt = setup_.dt;
   const double inv_mass = 1.0 / setup_.mass;
@@ -119,12 +129,7 @@ StepSample OracleKernel::step(bool sample) {
     result.profile_velocity_sum.assign(setup_.profile_bins, 0.0);
     result.profile_count.assign(setup_.profile_bins, 0.0);
   }
-  StepSample* target = sample ? &result : nullptr;
-  if (setup_.model == ContactModel::series) {
-    evaluate_contacts<ContactModel::series>(offset, target);
-  } else {
-    evaluate_contacts<ContactModel::parallel>(offset, target);
-  }
+  evaluate_contacts(offset, sample ? &result : nullptr);
   result.contacts = history_.size();
   if (sample) {
     for (std::size_t i = 0; i < n; ++i) {

@@ -31,11 +31,13 @@ class OracleKernel {
   void load(const SystemState& state);
   void save(SystemState& state) const;
   StepSample step(bool sample);
+  void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
 
  private:
   using PairKey = std::pair<std::uint32_t, std::uint32_t>;
 
+  void evaluate_contacts(double offset, StepSample* sample);
   template <ContactModel Model>
   void evaluate_contacts(double offset, StepSample* sample);
   void rebuild_neighbours(double offset);

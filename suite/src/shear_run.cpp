@@ -118,10 +118,16 @@ void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, co
   impl_->counted = now;
 }
 
+SystemState ShearRun::state() const {
+  SystemState state;
+  impl_->kernel->save(state);
+  return state;
+}
+
 void ShearRun::write_checkpoint(const std::filesystem::path& path) const {
   ShearCheckpoint checkpoint;
   checkpoint.scene = scene_fingerprint(impl_->scene);
-  impl_->kernel->save(checkpoint.state);
+  checkpoint.state = state();
   checkpoint.progress = impl_->progress;
   shearbench::write_checkpoint(path, checkpoint);
 }

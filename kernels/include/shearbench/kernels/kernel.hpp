@@ -10,6 +10,8 @@
 
 #include <concepts>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include <shearbench/physics/contact_law.hpp>
@@ -51,6 +53,12 @@ concept ContactKernel =
       { const_kernel.counters() } -> std::same_as<KernelCounters>;
     };
 
+// Optional, for the force-only benchmark: evaluate the contacts at the current
+// positions (contact law, history update, net forces) without kick, drift, wrap
+// or list rebuild. It advances the contact histories as a step would.
+template <class K>
+concept ForceOnlyKernel = requires(K& kernel) { kernel.evaluate_forces(); };
+
 // Run-time handle on any registered kernel.
 class Kernel {
  public:
@@ -60,6 +68,9 @@ class Kernel {
   virtual void save(SystemState& state) const = 0;
   virtual StepSample step(bool sample) = 0;
   [[nodiscard]] virtual KernelCounters counters() const = 0;
+  [[nodiscard]] virtual bool supports_force_only() const noexcept = 0;
+  // Throws std::logic_error when !supports_force_only().
+  virtual void evaluate_forces() = 0;
 };
 
 template <ContactKernel K>
@@ -71,6 +82,14 @@ class KernelAdapter final : public Kernel {
   void save(SystemState& state) const override { kernel_.save(state); }
   StepSample step(bool sample) override { return kernel_.step(sample); }
   [[nodiscard]] KernelCounters counters() const override { return kernel_.counters(); }
+  [[nodiscard]] bool supports_force_only() const noexcept override { return ForceOnlyKernel<K>; }
+  void evaluate_forces() override {
+    if constexpr (ForceOnlyKernel<K>) {
+      kernel_.evaluate_forces();
+    } else {
+      throw std::logic_error(std::string("kernel '") + std::string(K::name) + "' has no force-only evaluation");
+    }
+  }
 
  private:
   K kernel_;

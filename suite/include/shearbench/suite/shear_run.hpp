@@ -74,6 +74,8 @@ class ShearRun {
 
   [[nodiscard]] std::uint64_t step() const noexcept;
   [[nodiscard]] bool finished() const noexcept;
+  // The particles and contacts now (a save() of the kernel).
+  [[nodiscard]] SystemState state() const;
   // Atomic (temporary file, then rename): state, samples and averages so far.
   void write_checkpoint(const std::filesystem::path& path) const;
   // Averages over the samples after the warm-up taken so far.
