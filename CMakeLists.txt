@@ -21,6 +21,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
 
 # Project-wide warnings and tuning, applied through one interface target so that
 # third-party code is not affected.
@@ -51,6 +52,20 @@ add_subdirectory(reference)
 add_subdirectory(suite/physics)
 add_subdirectory(kernels)
 add_subdirectory(suite)
+
+# Optional: shearbench-lammps (suite/lammps), built when Debian's LAMMPS is there
+# (packages lammps liblammps-dev, which scripts/setup.sh installs).
+option(SHEARBENCH_LAMMPS "Build the LAMMPS driver shearbench-lammps when LAMMPS is found" ON)
+if(SHEARBENCH_LAMMPS)
+  find_package(LAMMPS QUIET CONFIG)
+  if(LAMMPS_FOUND)
+    message(STATUS "shearbench: LAMMPS ${LAMMPS_VERSION} found: building shearbench-lammps and its tests")
+    add_subdirectory(suite/lammps)
+  else()
+    message(STATUS "shearbench: LAMMPS not found (apt-get install lammps liblammps-dev): "
+                   "shearbench-lammps and its tests are not built")
+  endif()
+endif()
 
 if(SHEARBENCH_BUILD_TESTS)
   enable_testing()

@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -216,6 +217,44 @@ double series_separation(double ratio, double time) {
     decay_sin = slow * (-std::expm1(-2.0 * kappa * time)) / (2.0 * kappa);
   }
   return -0.5 * (ratio + 2.0 * (1.0 - alpha) * (1.0 + alpha) * decay_sin - ratio * decay_cos);
+}
+
+namespace {
+
+void require_restitution(const char* function, double restitution) {
+  if (!(restitution > 0.0 && restitution < 1.0)) {
+    throw std::invalid_argument(std::string(function) + ": restitution e = " + to_text(restitution) +
+                                " is out of range: it must be in (0, 1)");
+  }
+}
+
+// Bisection on a bracket [lo, hi] where restitution(ratio) - target changes sign;
+// e is monotone in the ratio on the bracket for both models.
+template <class Restitution>
+double invert_restitution(Restitution&& restitution, double target, double lo, double hi) {
+  const bool decreasing = restitution(lo) > restitution(hi);
+  for (int k = 0; k < 200 && hi - lo > 4 * std::numeric_limits<double>::epsilon() * hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    const bool above = restitution(mid) > target;
+    (above == decreasing ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+double series_ratio_for_restitution(double restitution) {
+  require_restitution("series_ratio_for_restitution", restitution);
+  return invert_restitution([](double r) { return series_collision(r).restitution; }, restitution, 0.0,
+                            series_critical_ratio());
+}
+
+double parallel_ratio_for_restitution(double restitution) {
+  require_restitution("parallel_ratio_for_restitution", restitution);
+  // Closed form: e = exp(-pi zeta / sqrt(1 - zeta^2)), zeta = 1/(sqrt 2 ratio).
+  const double l = -std::log(restitution);
+  const double zeta = l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+  return 1.0 / (std::numbers::sqrt2 * zeta);
 }
 
 }  // namespace shearbench::reference

@@ -6,7 +6,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(
   cmake g++ make git pkg-config
-  libgomp1 libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev
+  libgomp1 libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox python3
 )

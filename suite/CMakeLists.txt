@@ -3,14 +3,18 @@ add_library(shearbench_suite
   src/checkpoint_format.cpp
   src/collision.cpp
   src/convergence.cpp
+  src/lammps_export.cpp
   src/packing.cpp
+  src/plan.cpp
   src/progress.cpp
+  src/scene_file.cpp
   src/shear_run.cpp
   src/shear_scene.cpp
   src/validate.cpp
 )
 target_include_directories(shearbench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(shearbench_suite PUBLIC shearbench_kernels shearbench_reference fmt::fmt
+                                       PRIVATE tomlplusplus::tomlplusplus
                                        PRIVATE shearbench_options)
 
 add_subdirectory(cli)

@@ -151,3 +151,72 @@ TEST(SceneValidation, RejectsNonPositiveStiffnessDashpotMassAndStep) {
 
 }  // namespace
 }  // namespace shearbench
+
+namespace shearbench {
+namespace {
+
+std::string read_text(const std::filesystem::path& path) {
+  std::FILE* file = std::fopen(path.c_str(), "r");
+  if (!file) return {};
+  std::string text;
+  for (int c; (c = std::fgetc(file)) != EOF;) text += static_cast<char>(c);
+  std::fclose(file);
+  return text;
+}
+
+TEST(CommandLine, RunWritesTheSceneThePlanAndProvenanceAndRepeatsBitForBit) {
+  const std::string scene = std::string(SHEARBENCH_SOURCE_DIR) + "/suite/scenes/paper-108-phi0.579-e0.6.toml";
+  const auto first = scratch("run-a"), second = scratch("run-b");
+  for (const auto& out : {first, second}) {
+    const Outcome outcome = run("run " + scene + " --steps 400 --quiet --out " + out.string());
+    ASSERT_EQ(outcome.status, 0) << outcome.output;
+  }
+  for (const char* file : {"scene.toml", "plan.json", "summary.json", "stress_series.csv", "checkpoint.bin"}) {
+    EXPECT_TRUE(std::filesystem::exists(first / file)) << file;
+  }
+  const auto summary = nlohmann::json::parse(read_text(first / "summary.json"));
+  EXPECT_EQ(summary["provenance"]["seed"], 1);
+  EXPECT_TRUE(summary["provenance"]["build"].contains("git_revision"));
+  EXPECT_TRUE(summary["provenance"]["plan"].contains("kernel"));
+  EXPECT_EQ(read_text(first / "scene.toml"), read_text(scene));
+  EXPECT_EQ(read_text(first / "stress_series.csv"), read_text(second / "stress_series.csv"));
+  // Running again resumes from the finished checkpoint: same numbers.
+  const Outcome again = run("run " + scene + " --steps 400 --quiet --json --out " + first.string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  const auto resumed = nlohmann::json::parse(again.output);
+  EXPECT_TRUE(resumed["resumed"].get<bool>());
+  EXPECT_EQ(resumed["stress"], summary["stress"]);
+  std::filesystem::remove_all(first);
+  std::filesystem::remove_all(second);
+}
+
+TEST(CommandLine, PlanAndRunACollisionScene) {
+  const std::string scene = std::string(SHEARBENCH_SOURCE_DIR) + "/suite/scenes/collision-e0.6.toml";
+  const Outcome plan = run("plan " + scene + " --json");
+  ASSERT_EQ(plan.status, 0) << plan.output;
+  EXPECT_FALSE(nlohmann::json::parse(plan.output)["lees_edwards"]["on"].get<bool>());
+  const auto out = scratch("collision");
+  const Outcome outcome = run("run " + scene + " --json --out " + out.string());
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  EXPECT_NEAR(nlohmann::json::parse(outcome.output)["simulated"]["restitution"].get<double>(), 0.6, 0.01);
+  EXPECT_TRUE(std::filesystem::exists(out / "collision.json"));
+  std::filesystem::remove_all(out);
+}
+
+TEST(CommandLine, RunRejectsABadSceneAndWritesNothing) {
+  const auto dir = scratch("bad-scene");
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "bad.toml";
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  std::fputs("name = \"bad\"\n[particles]\ncount = 108\nvolume_fraction = 0.9\n[contact]\nstiffness = 1\nratio = 0.3\n"
+             "[time]\ndt = 0.02\nsteps = 10\n", f);
+  std::fclose(f);
+  const Outcome outcome = run("run " + file.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(outcome.status, 2) << outcome.output;
+  EXPECT_NE(outcome.output.find("particles.volume_fraction = 0.9"), std::string::npos) << outcome.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace shearbench

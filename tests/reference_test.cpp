@@ -358,3 +358,23 @@ TEST(BinaryCollisionInput, BadRatioThrowsNamingTheValue) {
 }
 
 }  // namespace
+
+namespace shearbench::reference {
+namespace {
+
+TEST(RestitutionInverse, RecoversTheRatioOfEveryRestitution) {
+  for (const double e : {0.05, 0.2, 0.6, 0.8, 0.95, 0.999}) {
+    const double series = series_ratio_for_restitution(e);
+    EXPECT_NEAR(series_collision(series).restitution, e, 1e-12) << e;
+    EXPECT_LT(series, series_critical_ratio());
+    const double parallel = parallel_ratio_for_restitution(e);
+    EXPECT_NEAR(parallel_collision(parallel).restitution, e, 1e-12) << e;
+    EXPECT_GT(parallel, parallel_critical_ratio());
+  }
+  EXPECT_THROW((void)series_ratio_for_restitution(0.0), std::invalid_argument);
+  EXPECT_THROW((void)series_ratio_for_restitution(1.0), std::invalid_argument);
+  EXPECT_THROW((void)parallel_ratio_for_restitution(-0.5), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shearbench::reference

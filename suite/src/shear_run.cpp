@@ -81,7 +81,7 @@ void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, co
   const std::uint64_t first_step = p.step;
   while (p.step < last_step && !(stop && stop->load(std::memory_order_relaxed))) {
     const std::uint64_t step = p.step + 1;
-    const bool sampled = step % scene.sample_every == 0;
+    const bool sampled = scene.sample_every != 0 && step % scene.sample_every == 0;
     const StepSample sample = impl_->kernel->step(sampled);
     p.step = step;
     if (sampled) {

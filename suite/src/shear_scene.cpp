@@ -50,12 +50,11 @@ void validate(const ShearScene& scene) {
   require_range("shear rate gamma", scene.shear_rate, -1e3, 1e3);
   require_positive("time step dt", scene.dt);
   require_at_least("steps", static_cast<long long>(scene.steps), 1);
-  require_at_least("sample interval", static_cast<long long>(scene.sample_every), 1);
   if (scene.warmup_steps >= scene.steps) {
     throw std::invalid_argument(fmt::format("warm-up steps = {} is out of range: it must be below steps = {}",
                                             scene.warmup_steps, scene.steps));
   }
-  require_at_least("profile bins", static_cast<long long>(scene.profile_bins), 1);
+  require_range("profile bins", static_cast<double>(scene.profile_bins), 0.0, 10000.0);
   require_at_least("packing sweeps", scene.packing_sweeps, 0);
   require_range("skin", scene.skin, 0.0, scene.radius * 4.0);
   // A pair must see at most one image of its partner.

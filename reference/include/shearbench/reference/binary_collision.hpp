@@ -41,6 +41,12 @@ struct CollisionOutcome {
 // 1/sqrt(2): damping ratio zeta = 1.
 [[nodiscard]] double parallel_critical_ratio() noexcept;
 
+// The ratio T_n/T_r at which the model's restitution equals e, for 0 < e < 1
+// (e decreases monotonically with the ratio for the series model and increases
+// for the parallel one). Throws std::invalid_argument naming e otherwise.
+[[nodiscard]] double series_ratio_for_restitution(double restitution);
+[[nodiscard]] double parallel_ratio_for_restitution(double restitution);
+
 // Series model: separation change u(t) = x(t) - r0/2 of one particle, in units of
 // v0 T_n, at time t (units of T_n) after first touch, ignoring the end of contact
 // (the formula continues past T_c). Used by tests and plots.

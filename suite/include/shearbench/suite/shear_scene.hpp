@@ -21,8 +21,8 @@ struct ShearScene {
   double dt = 0.02;             // [T_n]
   std::uint64_t steps = 10000;
   std::uint64_t warmup_steps = 0;   // steps before averages start
-  std::uint64_t sample_every = 10;  // steps between stress samples
-  std::size_t profile_bins = 10;    // z bins of the mean-velocity profile
+  std::uint64_t sample_every = 10;  // steps between stress samples; 0: no sampling
+  std::size_t profile_bins = 10;    // z bins of the mean-velocity profile; 0: none
   std::uint64_t seed = 1;
   int packing_sweeps = 1000;        // random trial moves per particle in the packing
   std::string kernel = "oracle";

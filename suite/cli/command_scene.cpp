@@ -1,0 +1,155 @@
+// `shearbench plan SCENE` and `shearbench run SCENE`: a scene file, the plan of
+// what will be computed, and its execution into the scene's output folder.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <shearbench/suite/atomic_file.hpp>
+#include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/plan.hpp>
+#include <shearbench/suite/scene_file.hpp>
+
+#include "commands.hpp"
+#include "json_output.hpp"
+#include "shear_execution.hpp"
+
+namespace shearbench::cli {
+namespace {
+
+struct SceneOptions {
+  std::string scene;
+  std::optional<std::string> kernel;
+  std::optional<int> threads;
+  std::optional<std::uint64_t> steps;
+  std::optional<std::string> out;
+  std::string benchmarks = SHEARBENCH_SOURCE_DIR "/results/benchmarks.csv";
+  bool json = false;
+  bool quiet = false;
+};
+
+void add_scene_options(CLI::App& command, SceneOptions& o) {
+  command.add_option("scene", o.scene, "Scene file (TOML; see suite/scenes/README.md)")->required()->check(CLI::ExistingFile);
+  command.add_option("--kernel", o.kernel, "Use this kernel instead of the planned one");
+  command.add_option("--threads", o.threads, "Use this many threads instead of the planned number");
+  command.add_option("--steps", o.steps, "Run this many steps instead of the scene's time.steps (the warm-up keeps its share)");
+  command.add_option("--benchmarks", o.benchmarks, "Benchmark table the planner chooses from")->capture_default_str();
+  command.add_flag("--json", o.json, "Print JSON");
+}
+
+int available_threads() { return static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))); }
+
+std::pair<Scene, Plan> scene_and_plan(const SceneOptions& o) {
+  Scene scene = load_scene(o.scene);
+  if (o.steps) {
+    if (scene.kind == SceneKind::collision) throw std::invalid_argument("--steps does not apply to a collision scene");
+    // Keep the warm-up's share of the run.
+    const double share = static_cast<double>(scene.shear.warmup_steps) / static_cast<double>(scene.shear.steps);
+    scene.shear.steps = *o.steps;
+    scene.shear.warmup_steps = static_cast<std::uint64_t>(share * static_cast<double>(*o.steps));
+  }
+  const Plan plan = make_plan(scene, read_benchmark_table(o.benchmarks), {o.kernel, o.threads, available_threads()});
+  scene.shear.kernel = scene.collision.kernel = plan.kernel;
+  scene.shear.threads = plan.threads;
+  return {scene, plan};
+}
+
+nlohmann::json plan_json(const Scene& scene, const Plan& plan) {
+  return {{"scene", scene.name},
+          {"kind", scene.kind == SceneKind::collision ? "collision" : "shear"},
+          {"kernel", {{"name", plan.kernel}, {"threads", plan.threads}, {"why", plan.kernel_reason}}},
+          {"precision", {{"name", plan.precision}, {"why", plan.precision_reason}}},
+          {"lees_edwards", {{"on", plan.lees_edwards}, {"why", plan.lees_edwards_reason}}},
+          {"stress_sampling", {{"on", plan.stress_sampling}, {"every", plan.sample_every},
+                               {"profile_bins", plan.profile_bins}}},
+          {"time_step",
+           {{"dt", plan.dt}, {"contact_time", optional_json(plan.contact_time)},
+            {"steps_per_contact", plan.steps_per_contact}, {"stability_limit", plan.stability_limit},
+            {"expected_coordination", plan.expected_coordination}, {"units", "T_n"}}},
+          {"expected_seconds_per_step", optional_json(plan.seconds_per_step)},
+          {"timing_source", plan.timing_reason},
+          {"warnings", plan.warnings}};
+}
+
+void print_plan(const Scene& scene, const Plan& plan) {
+  fmt::print("scene {} ({})\n", scene.name, scene.kind == SceneKind::collision ? "binary collision" : "shear box");
+  fmt::print("  kernel     {} on {} thread(s): {}\n", plan.kernel, plan.threads, plan.kernel_reason);
+  fmt::print("  precision  {}: {}\n", plan.precision, plan.precision_reason);
+  fmt::print("  shear      Lees-Edwards {}: {}\n", plan.lees_edwards ? "on" : "off", plan.lees_edwards_reason);
+  if (scene.kind == SceneKind::shear) {
+    fmt::print("  sampling   {}\n", plan.stress_sampling
+                                        ? fmt::format("stress every {} steps, velocity profile in {} bins",
+                                                      plan.sample_every, plan.profile_bins)
+                                        : std::string("off"));
+  }
+  fmt::print("  time step  dt = {:.4g} T_n; binary contact {} = {:.1f} steps; stability limit {:.4g} T_n "
+             "(z = {})\n",
+             plan.dt, plan.contact_time ? fmt::format("T_c = {:.4g} T_n", *plan.contact_time) : "sticks; elastic T_c",
+             plan.steps_per_contact, plan.stability_limit, plan.expected_coordination);
+  fmt::print("  expected   {}\n", plan.seconds_per_step
+                                    ? fmt::format("{:.3g} s per step ({})", *plan.seconds_per_step, plan.timing_reason)
+                                    : plan.timing_reason);
+  for (const auto& warning : plan.warnings) fmt::print("  warning    {}\n", warning);
+}
+
+}  // namespace
+
+void add_scene_commands(CLI::App& app) {
+  auto plan_options = std::make_shared<SceneOptions>();
+  auto* plan_command = app.add_subcommand("plan", "Print what a scene will compute and why");
+  add_scene_options(*plan_command, *plan_options);
+  plan_command->callback([plan_options] {
+    const auto [scene, plan] = scene_and_plan(*plan_options);
+    if (plan_options->json) {
+      fmt::print("{}\n", plan_json(scene, plan).dump(2));
+    } else {
+      print_plan(scene, plan);
+    }
+  });
+
+  auto run_options = std::make_shared<SceneOptions>();
+  auto* run = app.add_subcommand("run", "Execute a scene's plan into its output folder (resumes from its checkpoint)");
+  add_scene_options(*run, *run_options);
+  run->add_option("--out", run_options->out, "Output folder instead of the scene's run.output");
+  run->add_flag("--quiet", run_options->quiet, "No progress display");
+  run->callback([run_options] {
+    const auto [scene, plan] = scene_and_plan(*run_options);
+    const std::filesystem::path out = run_options->out.value_or(scene.output);
+    const nlohmann::json planned = plan_json(scene, plan);
+    const nlohmann::json provenance = {{"scene_file", run_options->scene}, {"plan", planned}, {"build", build_json()},
+                                       {"threads", plan.threads}, {"seed", scene.shear.seed}};
+    if (scene.kind == SceneKind::collision) {
+      const CollisionMeasurement measured = simulate_collision(scene.collision);
+      nlohmann::json result = {{"scene", scene.name}, {"provenance", provenance},
+                               {"simulated", outcome_json(measured.contact_time, measured.restitution)}};
+      std::filesystem::create_directories(out);
+      write_file_atomically(out / "scene.toml", scene.source);
+      write_file_atomically(out / "plan.json", planned.dump(2) + "\n");
+      write_file_atomically(out / "collision.json", result.dump(2) + "\n");
+      if (run_options->json) fmt::print("{}\n", result.dump(2));
+      else print_plan(scene, plan);
+      return;
+    }
+    ShearExecution execution;
+    execution.scene = scene.shear;
+    execution.out = out;
+    execution.checkpoint = out / "checkpoint.bin";
+    execution.progress = !run_options->quiet;
+    execution.provenance = provenance;
+    execution.extra_files = {{"scene.toml", scene.source}, {"plan.json", planned.dump(2) + "\n"}};
+    const nlohmann::json summary = execute_shear(execution);
+    if (run_options->json) {
+      fmt::print("{}\n", summary.dump(2));
+    } else {
+      print_plan(scene, plan);
+      fmt::print("  wrote      {}/ (summary.json, stress_series.csv, velocity_profile.csv, checkpoint.bin)\n",
+                 out.string());
+    }
+  });
+}
+
+}  // namespace shearbench::cli

@@ -1,0 +1,33 @@
+#pragma once
+// Executes a shear scene for the command line: progress on a terminal,
+// checkpoints (resumed from when present, written periodically, at the end and
+// on SIGINT/SIGTERM), and the output folder, written only once the input is
+// known to be good. Shared by `shear` and `run`.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <shearbench/suite/shear_scene.hpp>
+
+namespace shearbench::cli {
+
+struct ShearExecution {
+  ShearScene scene;
+  std::filesystem::path out;         // empty: no files
+  std::filesystem::path checkpoint;  // empty: no checkpoints
+  std::uint64_t checkpoint_every = 10000;
+  bool progress = true;
+  // Added to the summary under "provenance" (scene file, plan, ...).
+  nlohmann::json provenance = nlohmann::json::object();
+  // Files copied verbatim into the output folder, name -> contents.
+  std::vector<std::pair<std::string, std::string>> extra_files;
+};
+
+// Returns the summary (also written as summary.json). On interruption writes the
+// checkpoint and exits the process with status 130.
+nlohmann::json execute_shear(const ShearExecution& execution);
+
+}  // namespace shearbench::cli

@@ -1,0 +1,62 @@
+#pragma once
+// What a scene will compute and why: the kernel and thread count (from measured
+// benchmark data, not guesses), precision, whether Lees-Edwards is on, stress
+// sampling, the time step against the contact time and the stability bound,
+// and the expected time per step.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <shearbench/suite/scene_file.hpp>
+
+namespace shearbench {
+
+// One row of results/benchmarks.csv (scripts/bench_report.py).
+struct BenchmarkRow {
+  std::string mode;  // full_step or force_only
+  std::string kernel;
+  std::size_t particles = 0;
+  double volume_fraction = 0.0;
+  int threads = 1;
+  double particle_steps_per_second = 0.0;
+};
+
+// Empty when the file does not exist; throws std::invalid_argument naming the
+// line when it exists but cannot be read.
+[[nodiscard]] std::vector<BenchmarkRow> read_benchmark_table(const std::filesystem::path& path);
+
+struct Plan {
+  std::string kernel;
+  int threads = 1;
+  std::string kernel_reason;
+  std::string precision = "double";
+  std::string precision_reason;
+  bool lees_edwards = false;
+  std::string lees_edwards_reason;
+  bool stress_sampling = false;
+  std::uint64_t sample_every = 0;
+  std::size_t profile_bins = 0;
+  double dt = 0.0;                            // [T_n]
+  std::optional<double> contact_time;         // binary T_c [T_n]; empty when pairs stick
+  double steps_per_contact = 0.0;             // T_c / dt (elastic T_c when pairs stick)
+  double stability_limit = 0.0;               // largest stable dt [T_n]
+  double expected_coordination = 0.0;         // used for the bound
+  std::optional<double> seconds_per_step;     // expected, from the benchmark data
+  std::string timing_reason;
+  std::vector<std::string> warnings;
+};
+
+struct PlanRequest {
+  std::optional<std::string> kernel;  // overrides the choice
+  std::optional<int> threads;
+  int available_threads = 2;
+};
+
+// Throws std::invalid_argument when an override names an unknown kernel or a
+// thread count the kernel cannot use, or when dt exceeds the stability limit.
+[[nodiscard]] Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks,
+                             const PlanRequest& request);
+
+}  // namespace shearbench

@@ -1,0 +1,37 @@
+#pragma once
+// Scene files: a small TOML file naming everything one run needs (the particles,
+// the contact model and its parameters, the box and shear rate, the step and
+// run length, what to sample and how often, the output folder and the seed).
+// See scenes/README.md for the keys. Values are dimensional in the units of
+// physics/units.hpp; times are in the scene's own T_n = sqrt(m/K).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/shear_scene.hpp>
+
+namespace shearbench {
+
+enum class SceneKind { collision, shear };
+
+struct Scene {
+  std::string name;
+  SceneKind kind = SceneKind::shear;
+  ShearScene shear;            // kind == shear
+  CollisionSetup collision;    // kind == collision (reduced units: ratio, dt / T_n)
+  std::string output;          // output folder, relative to the working directory
+  std::optional<std::string> kernel;  // requested; empty = the planner chooses
+  std::optional<int> threads;         // requested; empty = the planner chooses
+  std::string source;          // the file's text, copied into the output folder
+};
+
+// Throws std::invalid_argument naming the file, the key, the value and the
+// allowed range or type: for unknown keys, wrong types, missing keys and values
+// out of range, and for a shear scene that fails validate().
+[[nodiscard]] Scene parse_scene(std::string_view text, const std::string& origin);
+[[nodiscard]] Scene load_scene(const std::filesystem::path& path);
+
+}  // namespace shearbench

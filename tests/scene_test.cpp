@@ -1,0 +1,170 @@
+// Scene files and the planner: every shipped scene loads and plans; bad files
+// are rejected with messages that name the key, the value and the range.
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/plan.hpp>
+#include <shearbench/suite/scene_file.hpp>
+
+namespace shearbench {
+namespace {
+
+const std::filesystem::path kScenes = std::filesystem::path(SHEARBENCH_SOURCE_DIR) / "suite" / "scenes";
+
+TEST(ShippedScenes, EveryOneLoadsAndPlans) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scene scene = load_scene(entry.path());
+    EXPECT_EQ(scene.name + ".toml", entry.path().filename().string());
+    const Plan plan = make_plan(scene, {}, {});
+    EXPECT_FALSE(plan.kernel.empty());
+    EXPECT_LT(plan.dt, plan.stability_limit);
+    EXPECT_GE(plan.steps_per_contact, 50.0);
+    ++count;
+  }
+  EXPECT_GE(count, 15);
+}
+
+TEST(ShippedScenes, PaperBoxesHaveTheirRestitution) {
+  const Scene scene = load_scene(kScenes / "paper-108-phi0.463-e0.8.toml");
+  ASSERT_EQ(scene.kind, SceneKind::shear);
+  const ShearScene& s = scene.shear;
+  const double ratio = std::sqrt(s.mass * s.law.stiffness) / s.law.dashpot;
+  EXPECT_NEAR(reference::series_collision(ratio).restitution, 0.8, 1e-12);
+  EXPECT_EQ(s.particles, 108u);
+  EXPECT_EQ(s.volume_fraction, 0.463);
+}
+
+const char* kGood = R"(
+name = "t"
+kind = "shear"
+[particles]
+count = 108
+volume_fraction = 0.5
+[contact]
+stiffness = 1.0
+ratio = 0.3
+[flow]
+shear_rate = 0.01
+[time]
+dt = 0.02
+steps = 100
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+void expect_rejected(const std::string& text, const std::string& expected) {
+  try {
+    (void)parse_scene(text, "bad.toml");
+    ADD_FAILURE() << "accepted; expected an error containing: " << expected;
+  } catch (const std::invalid_argument& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+    EXPECT_NE(message.find("bad.toml"), std::string::npos) << message;
+  }
+}
+
+TEST(SceneFile, AGoodFileLoads) {
+  const Scene scene = parse_scene(kGood, "good.toml");
+  EXPECT_EQ(scene.shear.particles, 108u);
+  EXPECT_NEAR(scene.shear.law.dashpot, 1.0 / 0.3, 1e-15);
+  EXPECT_EQ(scene.output, "runs/t");
+}
+
+TEST(SceneFile, RejectsUnknownKeysNamingThemAndTheAllowedOnes) {
+  expect_rejected(replaced(kGood, "count = 108", "cout = 108"), "unknown key 'particles.cout'");
+  expect_rejected(replaced(kGood, "count = 108", "count = 108\nvolume = 3"), "allowed here: count, volume_fraction");
+  expect_rejected(std::string(kGood) + "[extra]\nx = 1\n", "unknown key 'extra'");
+}
+
+TEST(SceneFile, RejectsWrongTypes) {
+  expect_rejected(replaced(kGood, "count = 108", "count = \"many\""), "particles.count = 'many' has the wrong type");
+  expect_rejected(replaced(kGood, "count = 108", "count = 108.5"), "expected an integer");
+  expect_rejected(replaced(kGood, "dt = 0.02", "dt = \"small\""), "time.dt = 'small' has the wrong type");
+  expect_rejected(replaced(kGood, "kind = \"shear\"", "kind = 3"), "kind = 3 has the wrong type");
+}
+
+TEST(SceneFile, RejectsValuesOutOfRangeNamingKeyValueAndRange) {
+  expect_rejected(replaced(kGood, "volume_fraction = 0.5", "volume_fraction = 0.8"),
+                  "particles.volume_fraction = 0.8 is out of range: it must be in (0, 0.74048]");
+  expect_rejected(replaced(kGood, "volume_fraction = 0.5", "volume_fraction = 0"), "particles.volume_fraction = 0");
+  expect_rejected(replaced(kGood, "stiffness = 1.0", "stiffness = -2"), "contact.stiffness = -2 is out of range");
+  expect_rejected(replaced(kGood, "ratio = 0.3", "ratio = -1"), "contact.ratio = -1 is out of range");
+  expect_rejected(replaced(kGood, "ratio = 0.3", "restitution = 1.5"), "contact.restitution = 1.5 is out of range");
+  expect_rejected(replaced(kGood, "ratio = 0.3", "dashpot = 0"), "contact.dashpot = 0 is out of range");
+  expect_rejected(replaced(kGood, "dt = 0.02", "dt = 0"), "time.dt = 0 is out of range");
+  expect_rejected(replaced(kGood, "steps = 100", "steps = 0"), "time.steps = 0 is out of range");
+  expect_rejected(replaced(kGood, "steps = 100", "steps = 100\nwarmup_steps = 100"), "time.warmup_steps = 100");
+  expect_rejected(replaced(kGood, "kind = \"shear\"", "kind = \"stir\""), "kind = \"stir\" is not allowed");
+  expect_rejected(replaced(kGood, "count = 108", "count = 4"), "N = 4 is too small for the box");
+  expect_rejected(replaced(kGood, "[particles]", "[particles]\nmass = 0"), "particles.mass = 0 is out of range");
+}
+
+TEST(SceneFile, RejectsMissingOrConflictingKeysAndInvalidToml) {
+  expect_rejected(replaced(kGood, "steps = 100", ""), "missing key 'time.steps'");
+  expect_rejected(replaced(kGood, "ratio = 0.3", "ratio = 0.3\nrestitution = 0.5"), "give exactly one of");
+  expect_rejected(replaced(kGood, "ratio = 0.3", ""), "give exactly one of");
+  expect_rejected(replaced(kGood, "name = \"t\"", ""), "missing key 'name'");
+  expect_rejected(replaced(kGood, "[flow]", "[flow"), "not valid TOML");
+  expect_rejected(std::string(kGood) + "[collision]\nphase = 0.5\n", "only for kind = \"collision\"");
+}
+
+TEST(Planner, PicksTheFastestMeasuredKernelAtTheNearestPoint) {
+  const Scene scene = parse_scene(kGood, "good.toml");
+  const std::vector<BenchmarkRow> rows{
+      {"full_step", "oracle", 108, 0.5, 1, 8e6},   // nearest point, slower
+      {"full_step", "aos", 108, 0.5, 1, 2e7},      // nearest point, fastest
+      {"full_step", "aos", 108, 0.5, 2, 1.5e7},    // 2 threads slower at this size
+      {"full_step", "oracle", 10976, 0.5, 1, 9e7}, // far away: ignored
+      {"full_step", "no-such-kernel", 108, 0.5, 1, 1e9},  // not registered: ignored
+      {"force_only", "oracle", 108, 0.5, 1, 5e8},  // not a full step: ignored
+  };
+  const auto registered = [](std::string_view name) {
+    for (const auto& k : registered_kernels()) if (k.name == name) return true;
+    return false;
+  };
+  const Plan plan = make_plan(scene, rows, {});
+  if (registered("aos")) {
+    EXPECT_EQ(plan.kernel, "aos");
+    EXPECT_EQ(plan.threads, 1);
+    ASSERT_TRUE(plan.seconds_per_step.has_value());
+    EXPECT_NEAR(*plan.seconds_per_step, 108 / 2e7, 1e-15);
+  } else {
+    EXPECT_EQ(plan.kernel, "oracle");
+  }
+  // An override is honoured, and its own measurement used for the timing.
+  const Plan forced = make_plan(scene, rows, {std::string("oracle"), std::nullopt, 2});
+  EXPECT_EQ(forced.kernel, "oracle");
+  ASSERT_TRUE(forced.seconds_per_step.has_value());
+  EXPECT_NEAR(*forced.seconds_per_step, 108 / 8e6, 1e-15);
+  EXPECT_THROW((void)make_plan(scene, rows, {std::string("no-such-kernel"), std::nullopt, 2}), std::invalid_argument);
+}
+
+TEST(Planner, ShearOnlyWhenShearedAndRefusesAnUnstableStep) {
+  const Plan sheared = make_plan(parse_scene(kGood, "a.toml"), {}, {});
+  EXPECT_TRUE(sheared.lees_edwards);
+  const Plan still = make_plan(parse_scene(replaced(kGood, "shear_rate = 0.01", "shear_rate = 0"), "b.toml"), {}, {});
+  EXPECT_FALSE(still.lees_edwards);
+  try {
+    (void)make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.5"), "c.toml"), {}, {});
+    FAIL() << "dt = 0.5 T_n was planned";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("stability limit"), std::string::npos) << error.what();
+  }
+  const Plan coarse = make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.2"), "d.toml"), {}, {});
+  EXPECT_FALSE(coarse.warnings.empty());
+}
+
+}  // namespace
+}  // namespace shearbench
