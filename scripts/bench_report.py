@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Table and plot data from Google Benchmark JSON of shearbench_bench.
+"""Tables and plot data from Google Benchmark JSON of shearbench_bench.
 
 Usage: scripts/bench_report.py results/benchmarks.json results/
-Writes results/benchmarks.md (table) and results/benchmarks.csv (for
-scripts/plot/benchmarks.gp). Uses the median aggregate of each benchmark when
-repetitions were run, else the single run. Speedups and parallel efficiencies
-are ratios of medians measured in the same run.
+       scripts/bench_report.py --features results/feature_costs.json results/
+The first writes results/benchmarks.md (table) and results/benchmarks.csv (for
+scripts/plot/benchmarks.gp); the second results/feature_costs.md. Uses the
+median aggregate of each benchmark when repetitions were run, else the single
+run. Speedups, efficiencies and feature costs are ratios of medians measured
+in the same run.
 """
 import json
 import os
@@ -19,6 +21,48 @@ def atomic_write(path, text):
     with os.fdopen(handle, "w") as out:
         out.write(text)
     os.replace(temporary, path)
+
+
+def medians(data):
+    """Benchmark name -> its median row (or its only row)."""
+    rows = {}
+    for b in data["benchmarks"]:
+        if b.get("error_occurred"):
+            continue
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        name = b.get("run_name", b["name"]).split("/min_time")[0].split("/real_time")[0]
+        if name in rows and b.get("aggregate_name") != "median":
+            continue
+        rows[name] = b
+    return rows
+
+
+def features(source, out_dir):
+    with open(source) as f:
+        data = json.load(f)
+    rows = medians(data)
+    groups = {}
+    for name, b in rows.items():
+        _, feature, variant, kernel, n = name.split("/")
+        groups.setdefault((feature, kernel, n), []).append((variant, b["particle_steps_per_s"]))
+    lines = [
+        "# Cost of each feature, switched on and off",
+        "",
+        f"git {data['context'].get('git_revision')}; {data['context'].get('compiler')}. Medians; phi = 0.5, "
+        "T_n/T_r = 0.3, shear rate 1e-2 / T_n, dt = T_n/50, 1 thread. `model` and `shear` compare force-only "
+        "evaluation at the same positions (the code alone); `sampling` runs the whole harness step; "
+        "`neighbours_N108` compares neighbour search strategies at N = 108 (full step).",
+        "",
+        "| feature | kernel | N | variant | particle-steps/s | relative to the first |",
+        "|---|---|---|---|---|---|",
+    ]
+    for (feature, kernel, n), variants in sorted(groups.items()):
+        base = variants[0][1]
+        for variant, rate in variants:
+            lines.append(f"| {feature} | {kernel} | {n.split('=')[1]} | {variant} | {rate:.3e} | {rate / base:.2f} |")
+    atomic_write(os.path.join(out_dir, "feature_costs.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines[5:]))
 
 
 def main(source, out_dir):
@@ -69,6 +113,9 @@ def main(source, out_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) == 4 and sys.argv[1] == "--features":
+        features(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) == 3:
+        main(sys.argv[1], sys.argv[2])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])

@@ -19,4 +19,12 @@ build/release/suite/bench/shearbench_bench --benchmark_repetitions=3 --benchmark
 mv results/benchmarks.json.tmp results/benchmarks.json
 python3 scripts/bench_report.py results/benchmarks.json results
 gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/benchmarks.gp
+
+# The cost of each feature on and off, and the planner's choices on the shipped
+# scenes against the measured alternatives.
+build/release/suite/bench/shearbench_bench --features --benchmark_repetitions=3 \
+  --benchmark_report_aggregates_only=true --benchmark_out=results/feature_costs.json.tmp --benchmark_out_format=json
+mv results/feature_costs.json.tmp results/feature_costs.json
+python3 scripts/bench_report.py --features results/feature_costs.json results
+python3 scripts/plan_report.py "$shearbench" suite/scenes results
 echo "main job: results/ holds the files listed in results/README.md"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
@@ -65,18 +66,18 @@ bool OracleKernel::neighbours_may_be_stale() const {
                                      setup_.law.contact_distance, setup_.skin);
 }
 
-template <ContactModel Model>
+template <class Features>
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  const ContactUpdate<Model> update(setup_.law, setup_.dt);
+  const ContactUpdate<Features::model> update(setup_.law, setup_.dt);
   const double r0 = setup_.law.contact_distance;
   std::map<PairKey, double> next_history;
   std::fill(force_.begin(), force_.end(), Vec3::Zero());
   for (const PairKey& key : neighbours_) {
     const auto [i, j] = key;
-    const Separation sep = minimum_image(setup_.box, offset, position_[j] - position_[i]);
+    const Separation sep = nearest_image<Features::sheared>(setup_.box, offset, position_[j] - position_[i]);
     const double r = sep.vector.norm();
     if (r >= r0) continue;
-    const Vec3 dv = image_relative_velocity(setup_.box, velocity_[i], velocity_[j], sep.image_z);
+    const Vec3 dv = relative_velocity<Features::sheared>(setup_.box, velocity_[i], velocity_[j], sep.image_z);
     const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
     const auto previous = history_.find(key);
     const bool new_contact = previous == history_.end();
@@ -85,18 +86,15 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
     const Vec3 normal = sep.vector / r;
     force_[i] -= force * normal;
     force_[j] += force * normal;
-    if (sample) add_contact_sample(*sample, sep.vector, r, force);
+    if constexpr (Features::sampled) add_contact_sample(*sample, sep.vector, r, force);
   }
   counters_.contact_updates += next_history.size();
   history_ = std::move(next_history);
 }
 
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  if (setup_.model == ContactModel::series) {
-    evaluate_contacts<ContactModel::series>(offset, sample);
-  } else {
-    evaluate_contacts<ContactModel::parallel>(offset, sample);
-  }
+  with_features(setup_.model, setup_.box.shear_rate != 0.0, sample != nullptr,
+                [&]<class Features>() { evaluate_contacts<Features>(offset, sample); });
 }
 
 void OracleKernel::evaluate_forces() { evaluate_contacts(setup_.box.offset(step_, setup_.dt), nullptr); }

@@ -38,7 +38,7 @@ class OracleKernel {
   using PairKey = std::pair<std::uint32_t, std::uint32_t>;
 
   void evaluate_contacts(double offset, StepSample* sample);
-  template <ContactModel Model>
+  template <class Features>
   void evaluate_contacts(double offset, StepSample* sample);
   void rebuild_neighbours(double offset);
   [[nodiscard]] bool neighbours_may_be_stale() const;

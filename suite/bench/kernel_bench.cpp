@@ -8,11 +8,12 @@
 // so that contacts and their histories are in steady growth, then every kernel
 // starts from the same saved state.
 //
-// Usage: shearbench_bench [--sizes 108,10976,108000] [--fractions 0.3,0.5,0.6]
+// Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features]
 //                         [google benchmark flags, e.g. --benchmark_repetitions=3]
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -129,6 +130,81 @@ void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t 
   state.counters["threads"] = Counter(threads);
 }
 
+// The cost of each feature switched on and off (issue 5), one kernel
+// instantiation each: the contact model, Lees-Edwards shear, stress sampling
+// every step against every 100 (through the harness), and all-pairs neighbour
+// search against a neighbour list at small N.
+struct FeatureCase {
+  std::string feature;  // what is compared
+  std::string variant;  // this side of the comparison
+  std::string kernel;
+  std::size_t particles;
+  ContactModel model = ContactModel::series;
+  double shear_rate = kShearRate;
+  std::uint64_t sample_every = 0;  // 0: the kernel alone, no harness
+  double skin = 0.3;
+  bool force_only = false;  // same positions for both sides: the cost of the code alone
+};
+
+void run_feature(benchmark::State& state, const FeatureCase& c) {
+  constexpr double phi = 0.5;
+  ShearScene scene = bench_scene(c.particles, phi, c.kernel, 1);
+  scene.model = c.model;
+  scene.shear_rate = c.shear_rate;
+  scene.skin = c.skin;
+  scene.steps = std::numeric_limits<std::uint64_t>::max() / 2;
+  scene.sample_every = c.sample_every;
+  SystemState start = presheared_state(c.particles, phi);
+  if (c.shear_rate == 0.0 && !c.force_only) {
+    // Without shear the box is plain periodic: keep only the velocities relative
+    // to the mean flow, or the mean flow itself would collide across the boundary.
+    for (std::size_t i = 0; i < start.size(); ++i) start.velocity[i].x() -= kShearRate * start.position[i].z();
+  }
+  if (c.sample_every == 0) {
+    auto kernel = make_kernel(c.kernel, scene.kernel_setup());
+    kernel->load(start);
+    int since_restart = 0;
+    for (auto _ : state) {
+      if (++since_restart == 1000) {
+        state.PauseTiming();
+        kernel->load(start);
+        since_restart = 0;
+        state.ResumeTiming();
+      }
+      if (c.force_only) {
+        kernel->evaluate_forces();
+      } else {
+        kernel->step(false);
+      }
+    }
+  } else {
+    ShearRun run(scene, start);
+    for (auto _ : state) run.advance(run.step() + 1);
+  }
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(c.particles) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
+std::vector<FeatureCase> feature_cases() {
+  std::vector<FeatureCase> cases;
+  for (const KernelInfo& info : registered_kernels()) {
+    const std::string k(info.name);
+    if (info.make(bench_scene(2048, 0.5, k, 1).kernel_setup())->supports_force_only()) {
+      cases.push_back({"model", "series", k, 2048, ContactModel::series, kShearRate, 0, 0.3, true});
+      cases.push_back({"model", "parallel", k, 2048, ContactModel::parallel, kShearRate, 0, 0.3, true});
+      cases.push_back({"shear", "sheared", k, 2048, ContactModel::series, kShearRate, 0, 0.3, true});
+      cases.push_back({"shear", "unsheared", k, 2048, ContactModel::series, 0.0, 0, 0.3, true});
+    }
+    cases.push_back({"sampling", "every_step", k, 2048, ContactModel::series, kShearRate, 1});
+    cases.push_back({"sampling", "every_100", k, 2048, ContactModel::series, kShearRate, 100});
+    cases.push_back({"neighbours_N108", k == "oracle" ? "all_pairs_every_step" : "list", k, 108,
+                     ContactModel::series, kShearRate, 0, k == "oracle" ? 0.0 : 0.3});
+  }
+  cases.push_back({"neighbours_N108", "all_pairs_list", "oracle", 108, ContactModel::series, kShearRate, 0, 0.3});
+  return cases;
+}
+
 std::vector<double> parse_list(const std::string& text) {
   std::vector<double> values;
   std::stringstream stream(text);
@@ -136,13 +212,22 @@ std::vector<double> parse_list(const std::string& text) {
   return values;
 }
 
-// Takes --sizes and --fractions out of argv before Google Benchmark sees it.
-std::pair<std::vector<double>, std::vector<double>> take_scene_flags(int& argc, char** argv) {
-  std::vector<double> sizes{108, 10976, 108000}, fractions{0.3, 0.5, 0.6};
+struct SceneFlags {
+  std::vector<double> sizes{108, 10976, 108000};
+  std::vector<double> fractions{0.3, 0.5, 0.6};
+  bool features = false;
+};
+
+// Takes --sizes, --fractions and --features out of argv before Google Benchmark sees it.
+SceneFlags take_scene_flags(int& argc, char** argv) {
+  SceneFlags flags;
+  auto& [sizes, fractions, features] = flags;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg.rfind("--sizes=", 0) == 0) {
+    if (arg == "--features") {
+      features = true;
+    } else if (arg.rfind("--sizes=", 0) == 0) {
       sizes = parse_list(arg.substr(8));
     } else if (arg.rfind("--fractions=", 0) == 0) {
       fractions = parse_list(arg.substr(12));
@@ -151,7 +236,7 @@ std::pair<std::vector<double>, std::vector<double>> take_scene_flags(int& argc, 
     }
   }
   argc = kept;
-  return {sizes, fractions};
+  return flags;
 }
 
 }  // namespace
@@ -159,7 +244,7 @@ std::pair<std::vector<double>, std::vector<double>> take_scene_flags(int& argc, 
 
 int main(int argc, char** argv) {
   using namespace shearbench;
-  const auto [sizes, fractions] = take_scene_flags(argc, argv);
+  const auto [sizes, fractions, features] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("git_revision", SHEARBENCH_GIT_REVISION);
@@ -170,7 +255,15 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("scene", fmt::format("T_n/T_r = {}, shear rate {} / T_n, dt = {} T_n, presheared {} "
                                                    "steps, double precision",
                                                    kRatio, kShearRate, kDt, kPreshearSteps));
+  if (features) {
+    for (const FeatureCase& c : feature_cases()) {
+      const std::string name = fmt::format("feature/{}/{}/{}/N={}", c.feature, c.variant, c.kernel, c.particles);
+      benchmark::RegisterBenchmark(name.c_str(), [c](benchmark::State& state) { run_feature(state, c); })
+          ->UseRealTime()->Unit(benchmark::kMicrosecond)->MinTime(0.3);
+    }
+  }
   for (const KernelInfo& info : registered_kernels()) {
+    if (features) break;
     for (const double size : sizes) {
       const auto particles = static_cast<std::size_t>(size);
       if (info.name == "oracle" && particles > kOracleLimit) continue;

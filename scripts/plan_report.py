@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""The planner's choice for every shipped scene, beside every measured alternative.
+
+Usage: scripts/plan_report.py build/release/suite/cli/shearbench suite/scenes results/
+Reads results/benchmarks.csv (the planner's data), runs `shearbench plan --json`
+on each scene and writes results/scene_plans.md: the chosen kernel and thread
+count, and the measured particle-steps/s of every kernel and thread count at the
+benchmark point the planner used, so the choice can be checked to be the fastest.
+"""
+import csv
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def main(shearbench, scenes, out_dir):
+    table = os.path.join(out_dir, "benchmarks.csv")
+    with open(table) as f:
+        rows = [r for r in csv.DictReader(f) if r["mode"] == "full_step"]
+    lines = [
+        "# The planner's choices on the shipped scenes",
+        "",
+        f"Made by `scripts/plan_report.py` from `{table}` (the main job's benchmarks). For each scene: the kernel and "
+        "thread count `shearbench plan` chooses, and the measured rate of every alternative at the benchmark point "
+        "it used (nearest N and phi).",
+        "",
+        "| scene | N | phi | chosen | expected s/step | alternatives at that point (particle-steps/s) | chosen is fastest |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for path in sorted(glob.glob(os.path.join(scenes, "*.toml"))):
+        plan = json.loads(subprocess.run([shearbench, "plan", path, "--json", "--benchmarks", table],
+                                         check=True, capture_output=True, text=True).stdout)
+        why = plan["kernel"]["why"]
+        # "... measured at N = 108, phi = 0.5: ..." names the point.
+        point_n = point_phi = None
+        if "measured at N = " in why:
+            tail = why.split("measured at N = ")[1]
+            point_n = int(tail.split(",")[0])
+            point_phi = float(tail.split("phi = ")[1].split(":")[0])
+        alternatives = sorted(((float(r["particle_steps_per_s"]), r["kernel"], int(r["threads"])) for r in rows
+                               if point_n is not None and int(r["particles"]) == point_n
+                               and abs(float(r["phi"]) - point_phi) < 1e-9), reverse=True)
+        chosen = (plan["kernel"]["name"], plan["kernel"]["threads"])
+        best = (alternatives[0][1], alternatives[0][2]) if alternatives else None
+        listing = ", ".join(f"{k}/{t}: {rate:.2e}" for rate, k, t in alternatives) or "no data"
+        seconds = plan["expected_seconds_per_step"]
+        n = phi = ""
+        with open(path) as f:
+            for line in f:
+                if line.startswith("count"):
+                    n = line.split("=")[1].split("#")[0].strip()
+                if line.startswith("volume_fraction"):
+                    phi = line.split("=")[1].split("#")[0].strip()
+        lines.append(f"| {plan['scene']} | {n or 2} | {phi or '-'} | {chosen[0]} on {chosen[1]} | "
+                     f"{'' if seconds is None else f'{seconds:.2e}'} | {listing} | {'yes' if best == chosen else 'NO'} |")
+    handle, temporary = tempfile.mkstemp(dir=out_dir, prefix=".tmp-")
+    with os.fdopen(handle, "w") as out:
+        out.write("\n".join(lines) + "\n")
+    os.replace(temporary, os.path.join(out_dir, "scene_plans.md"))
+    print("\n".join(lines[4:]))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    main(*sys.argv[1:])
