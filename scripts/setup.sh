@@ -9,6 +9,7 @@ packages=(
   libgomp1 libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox python3
+  lammps liblammps-dev openmpi-bin  # shearbench-lammps (suite/lammps) and its mpirun tests
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -12,8 +12,9 @@
 namespace shearbench {
 namespace {
 
-// Round-trip text of a double (LAMMPS reads it back exactly).
-std::string exact(double value) { return fmt::format("{:.17g}", value); }
+// Shortest text that reads back as the same double (fmt's default; LAMMPS parses
+// it with strtod).
+std::string exact(double value) { return fmt::format("{}", value); }
 
 double ratio_of(const ShearScene& scene) {
   return std::sqrt(scene.mass * scene.law.stiffness) / scene.law.dashpot;  // T_n / T_r
@@ -85,7 +86,8 @@ std::string lammps_deck(const ShearScene& scene, const std::string& data_name) {
 # steps: the same positions, the half-step velocities in the contact law, the same forces.
 # Lees-Edwards: fix deform xz erate + remap v. LAMMPS changes the box at the end of a step,
 # so the data file starts at tilt gamma L dt: the forces at step n then see the image offset
-# gamma L n dt, as in the suite.
+# gamma L n dt, as in the suite. fix deform/step-ahead undoes that lead during the setup of
+# each run (LAMMPS remaps atoms there with the box of the next step).
 # Stress: c_pvir (contacts) and c_pkin (velocities relative to gamma z e_x) are momentum
 # fluxes, compression positive; the suite's sigma (tension positive) is -(c_pvir + c_pkin).
 
@@ -132,6 +134,7 @@ pair_coeff      * *
 
 fix             integrate all nve
 fix             shear all deform 1 xz erate {gamma} remap v flip yes units box
+fix             step_ahead all deform/step-ahead   # keeps a second `run` consistent (shearbench-lammps)
 compute         stream all temp/deform
 compute         pvir all pressure NULL virial
 compute         pkin all pressure stream ke
