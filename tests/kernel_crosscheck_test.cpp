@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <ostream>
 #include <random>
 #include <set>
 #include <string>
@@ -29,6 +30,8 @@ namespace {
 struct KernelCase {
   std::string name;
   int threads;
+
+  friend void PrintTo(const KernelCase& c, std::ostream* os) { *os << c.name << " on " << c.threads << " threads"; }
 };
 
 std::vector<KernelCase> kernel_cases() {
@@ -42,6 +45,16 @@ std::vector<KernelCase> kernel_cases() {
 
 // Kernels that claim bitwise identical results for every thread count.
 const std::set<std::string> kThreadInvariantKernels = {"aos"};
+
+// The relative tolerance of a kernel's one-step results against the oracle:
+// round-off of double for double kernels; kernels that compute in float state
+// theirs (simd-float: kernels/simd/README.md).
+double base_tolerance(const std::string& kernel) { return kernel == "simd-float" ? 1e-5 : 1e-12; }
+
+// Trajectories diverge chaotically from round-off, so the tolerance grows with
+// time, by a decade per 200 steps. Observed for `aos` (regrouped net-force sums
+// only): 2e-16 after 20 steps, 3e-14 after 400, against a bound of 1e-10.
+double growing_tolerance(double base, int steps) { return base * std::pow(10.0, steps / 200.0); }
 
 std::string case_name(const ::testing::TestParamInfo<KernelCase>& info) {
   std::string name = info.param.name + "_" + std::to_string(info.param.threads) + "threads";
@@ -134,7 +147,10 @@ struct ContactComparison {
   double force_difference = 0.0;  // normwise, over the largest |f|
 };
 
-ContactComparison compare_contacts(const SystemState& oracle, const SystemState& kernel) {
+// A pair found by one side only is a mismatch unless its force is below
+// `unmatched` times the largest force: a kernel in reduced precision may round a
+// pair at r = r0 to the other side, where f is ~0.
+ContactComparison compare_contacts(const SystemState& oracle, const SystemState& kernel, double unmatched = 0.0) {
   ContactComparison c;
   c.oracle_contacts = oracle.contacts.size();
   c.kernel_contacts = kernel.contacts.size();
@@ -144,18 +160,22 @@ ContactComparison compare_contacts(const SystemState& oracle, const SystemState&
   };
   const std::vector<ContactRecord> a = sorted(oracle.contacts), b = sorted(kernel.contacts);
   double scale = 0.0, diff = 0.0;
+  for (const ContactRecord& r : a) scale = std::max(scale, std::fabs(r.force));
+  for (const ContactRecord& r : b) scale = std::max(scale, std::fabs(r.force));
+  auto unmatched_pair = [&](const char* side, const ContactRecord& r) {
+    if (std::fabs(r.force) < unmatched * scale) return;
+    if (c.same_pairs) c.first_mismatch = std::string(side) + " only: " + std::to_string(r.i) + "-" + std::to_string(r.j);
+    c.same_pairs = false;
+  };
   std::size_t ia = 0, ib = 0;
   while (ia < a.size() || ib < b.size()) {
     if (ib == b.size() || (ia < a.size() && a[ia] < b[ib])) {
-      if (c.same_pairs) c.first_mismatch = "oracle only: " + std::to_string(a[ia].i) + "-" + std::to_string(a[ia].j);
-      c.same_pairs = false;
+      unmatched_pair("oracle", a[ia]);
       ++ia;
     } else if (ia == a.size() || b[ib] < a[ia]) {
-      if (c.same_pairs) c.first_mismatch = "kernel only: " + std::to_string(b[ib].i) + "-" + std::to_string(b[ib].j);
-      c.same_pairs = false;
+      unmatched_pair("kernel", b[ib]);
       ++ib;
     } else {
-      scale = std::max({scale, std::fabs(a[ia].force), std::fabs(b[ib].force)});
       diff = std::max(diff, std::fabs(a[ia].force - b[ib].force));
       ++ia;
       ++ib;
@@ -190,6 +210,7 @@ class KernelCrosscheck : public ::testing::TestWithParam<KernelCase> {
     setup.threads = GetParam().threads;
     return make_kernel(GetParam().name, setup);
   }
+  [[nodiscard]] double tolerance() const { return base_tolerance(GetParam().name); }
 };
 
 struct OneStepCase {
@@ -197,10 +218,11 @@ struct OneStepCase {
   double phi;
 };
 
-TEST_P(KernelCrosscheck, OneStepMatchesTheOracleAtRelative1e12) {
+// Relative 1e-12 for double kernels (see base_tolerance).
+TEST_P(KernelCrosscheck, OneStepMatchesTheOracleToRoundOff) {
   // 32 particles give a 2-cell grid, where the stencil wraps onto itself.
   const OneStepCase cases[] = {{500, 0.3}, {500, 0.5}, {500, 0.64}, {32, 0.5}};
-  constexpr double kRel = 1e-12;
+  const double rel = tolerance();
   for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
     for (const OneStepCase& c : cases) {
       SCOPED_TRACE(std::string(to_string(model)) + " N = " + std::to_string(c.particles) +
@@ -227,17 +249,17 @@ TEST_P(KernelCrosscheck, OneStepMatchesTheOracleAtRelative1e12) {
       kernel->save(k1);
       const double offset = p.setup.box.offset(o1.step, p.setup.dt);
       EXPECT_EQ(k1.step, o1.step);
-      EXPECT_LE(position_difference(p.setup.box, offset, o1, k1), kRel);
-      EXPECT_LE(normwise_difference(o1.velocity, k1.velocity), kRel);
-      const ContactComparison cc = compare_contacts(o1, k1);
+      EXPECT_LE(position_difference(p.setup.box, offset, o1, k1), rel);
+      EXPECT_LE(normwise_difference(o1.velocity, k1.velocity), rel);
+      const ContactComparison cc = compare_contacts(o1, k1, rel);
       EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch << " (" << cc.oracle_contacts << " vs " << cc.kernel_contacts
                                  << " contacts)";
-      EXPECT_LE(cc.force_difference, kRel);
+      EXPECT_LE(cc.force_difference, rel);
       EXPECT_TRUE(std::is_sorted(k1.contacts.begin(), k1.contacts.end()));
       for (const ContactRecord& r : k1.contacts) EXPECT_LT(r.i, r.j);
       EXPECT_EQ(sk.contacts, so.contacts);
-      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), kRel);
-      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), kRel);
+      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), rel);
+      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), rel);
 
       // The net forces after the step show in the next kick.
       oracle->step(false);
@@ -247,15 +269,10 @@ TEST_P(KernelCrosscheck, OneStepMatchesTheOracleAtRelative1e12) {
       kernel->save(k2);
       const std::vector<Vec3> kick_oracle = kicks(p.setup.box, o1, o2);
       ASSERT_GT(max_norm(kick_oracle), 0.0);
-      EXPECT_LE(normwise_difference(kick_oracle, kicks(p.setup.box, k1, k2)), kRel);
+      EXPECT_LE(normwise_difference(kick_oracle, kicks(p.setup.box, k1, k2)), rel);
     }
   }
 }
-
-// Trajectories diverge chaotically from round-off, so the tolerance grows with
-// time, by a decade per 200 steps from 1e-12. Observed for `aos` (regrouped
-// net-force sums only): 2e-16 after 20 steps, 3e-14 after 400.
-double growing_tolerance(int steps) { return 1e-12 * std::pow(10.0, steps / 200.0); }
 
 TEST_P(KernelCrosscheck, ShortShearedTrajectoryFollowsTheOracle) {
   for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
@@ -272,19 +289,18 @@ TEST_P(KernelCrosscheck, ShortShearedTrajectoryFollowsTheOracle) {
       const StepSample sk = kernel->step(sampled);
       if (!sampled) continue;
       SCOPED_TRACE("step " + std::to_string(s));
-      const double tolerance = growing_tolerance(s);
+      const double bound = growing_tolerance(tolerance(), s);
       SystemState o, k;
       oracle->save(o);
       kernel->save(k);
       const double offset = p.setup.box.offset(o.step, p.setup.dt);
-      EXPECT_LE(position_difference(p.setup.box, offset, o, k), tolerance);
-      EXPECT_LE(normwise_difference(peculiar_velocities(p.setup.box, o), peculiar_velocities(p.setup.box, k)),
-                tolerance);
-      const ContactComparison cc = compare_contacts(o, k);
+      EXPECT_LE(position_difference(p.setup.box, offset, o, k), bound);
+      EXPECT_LE(normwise_difference(peculiar_velocities(p.setup.box, o), peculiar_velocities(p.setup.box, k)), bound);
+      const ContactComparison cc = compare_contacts(o, k, bound);
       EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch;
-      EXPECT_LE(cc.force_difference, tolerance);
-      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), tolerance);
-      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), tolerance);
+      EXPECT_LE(cc.force_difference, bound);
+      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), bound);
+      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), bound);
       if (::testing::Test::HasFailure()) return;
     }
     EXPECT_GT(kernel->counters().rebuilds, 1u) << "the trajectory should cross list rebuilds";
@@ -314,9 +330,10 @@ TEST_P(KernelCrosscheck, HistorySurvivesRebuildsInTheMiddleOfContacts) {
       SystemState o, k;
       oracle->save(o);
       kernel->save(k);
-      const ContactComparison cc = compare_contacts(o, k);
+      const double bound = growing_tolerance(tolerance(), s);
+      const ContactComparison cc = compare_contacts(o, k, bound);
       ASSERT_TRUE(cc.same_pairs) << "step " << s << ": " << cc.first_mismatch;
-      ASSERT_LE(cc.force_difference, growing_tolerance(s)) << "step " << s;
+      ASSERT_LE(cc.force_difference, bound) << "step " << s;
       std::set<std::pair<std::uint32_t, std::uint32_t>> now;
       for (const ContactRecord& c : k.contacts) now.insert({c.i, c.j});
       if (kernel->counters().rebuilds > rebuilds_before) {
@@ -345,6 +362,14 @@ TEST_P(KernelCrosscheck, HeadOnCollisionWithARebuildEveryStepMatchesTheOracle) {
   auto kernel = make(setup);
   oracle->load(state);
   kernel->load(state);
+  // f of pair 0-1 at every step, 0 when apart, from both.
+  std::vector<double> oracle_force, kernel_force;
+  auto pair_force = [](const SystemState& s) {
+    for (const ContactRecord& c : s.contacts) {
+      if (c.i == 0 && c.j == 1) return c.force;
+    }
+    return 0.0;
+  };
   int contact_steps = 0;
   for (int s = 0; s < 300; ++s) {
     oracle->step(false);
@@ -352,15 +377,18 @@ TEST_P(KernelCrosscheck, HeadOnCollisionWithARebuildEveryStepMatchesTheOracle) {
     SystemState o, k;
     oracle->save(o);
     kernel->save(k);
-    ASSERT_EQ(o.contacts.size(), k.contacts.size()) << "step " << s;
-    if (!o.contacts.empty()) {
-      ++contact_steps;
-      ASSERT_EQ(k.contacts[0].i, 0u);
-      ASSERT_EQ(k.contacts[0].j, 1u);
-      ASSERT_NEAR(k.contacts[0].force, o.contacts[0].force, 1e-12 * std::fabs(o.contacts[0].force)) << "step " << s;
-    }
+    ASSERT_LE(k.contacts.size(), 1u) << "step " << s;
+    if (!o.contacts.empty()) ++contact_steps;
+    oracle_force.push_back(pair_force(o));
+    kernel_force.push_back(pair_force(k));
   }
   EXPECT_GT(contact_steps, 50);
+  double largest = 0.0, difference = 0.0;
+  for (std::size_t s = 0; s < oracle_force.size(); ++s) {
+    largest = std::max(largest, std::fabs(oracle_force[s]));
+    difference = std::max(difference, std::fabs(kernel_force[s] - oracle_force[s]));
+  }
+  EXPECT_LE(difference, tolerance() * largest) << "largest difference of f over the collision";
   EXPECT_GE(kernel->counters().rebuilds, 300u);
 }
 

@@ -13,33 +13,7 @@
 namespace shearbench {
 namespace {
 
-// Contacts of the previous list (or of a loaded state) indexed by the lower
-// particle id, for the history look-up of a rebuild: O(N + contacts) to build,
-// a scan of a few entries per look-up.
-class HistoryIndex {
- public:
-  HistoryIndex(std::size_t particles, const std::vector<ContactRecord>& contacts)
-      : start_(particles + 1, 0), partner_(contacts.size()) {
-    for (const ContactRecord& c : contacts) ++start_[c.i + 1];
-    for (std::size_t p = 0; p < particles; ++p) start_[p + 1] += start_[p];
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (const ContactRecord& c : contacts) partner_[fill[c.i]++] = {c.j, c.force};
-  }
-
-  // The force of pair (lower, upper) if it was in contact.
-  [[nodiscard]] const double* find(std::uint32_t lower, std::uint32_t upper) const noexcept {
-    for (std::uint32_t k = start_[lower]; k < start_[lower + 1]; ++k) {
-      if (partner_[k].first == upper) return &partner_[k].second;
-    }
-    return nullptr;
-  }
-
- private:
-  std::vector<std::uint32_t> start_;
-  std::vector<std::pair<std::uint32_t, double>> partner_;
-};
-
-void check_setup(const KernelSetup& setup) {
+const KernelSetup& checked(const KernelSetup& setup) {
   if (setup.threads < 1 || setup.threads > AosKernel::max_threads) {
     throw std::invalid_argument("threads = " + std::to_string(setup.threads) +
                                 " is out of range for kernel 'aos': it must be between 1 and " +
@@ -48,6 +22,7 @@ void check_setup(const KernelSetup& setup) {
   if (!(setup.skin >= 0.0)) {
     throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
   }
+  return setup;
 }
 
 void reset_sample(StepSample& s, std::size_t bins) {
@@ -61,18 +36,33 @@ void reset_sample(StepSample& s, std::size_t bins) {
 }  // namespace
 
 AosKernel::AosKernel(const KernelSetup& setup, AosOptions options)
-    : setup_((check_setup(setup), setup)),
-      options_(options),
-      cells_(setup.box, setup.law.contact_distance + setup.skin) {
+    : setup_(checked(setup)), options_(options), cells_(setup.box, setup.law.contact_distance + setup.skin) {
   const auto t = static_cast<std::size_t>(setup_.threads);
   deferred_.resize(t * t);
+  scratch_.resize(t);
 }
 
-std::size_t AosKernel::range_begin(int thread) const noexcept {
-  // Whole blocks per thread so that every sampling block has one owner.
-  const std::size_t blocks = (particles_.size() + kBlock - 1) / kBlock;
-  const std::size_t first_block = blocks * static_cast<std::size_t>(thread) / static_cast<std::size_t>(setup_.threads);
-  return std::min(first_block * kBlock, particles_.size());
+void AosKernel::split_ranges() {
+  // Whole blocks per thread, so that every sampling block has one owner, and
+  // about equal work: a list entry costs about twice a particle's kick and drift.
+  // Any split gives the same results (see the header); only the speed differs.
+  const std::size_t n = particles_.size();
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  auto cost_before = [&](std::size_t block) {
+    const std::size_t i = std::min(block * kBlock, n);
+    return static_cast<double>(row_start_.empty() ? 0 : row_start_[i]) + 0.5 * static_cast<double>(i);
+  };
+  const double total = cost_before(blocks);
+  range_first_.fill(n);
+  range_first_[0] = 0;
+  std::size_t block = 0;
+  for (int t = 1; t < setup_.threads; ++t) {
+    const double target = total * t / setup_.threads;
+    while (block < blocks && cost_before(block + 1) <= target) ++block;
+    // The nearer of the two block boundaries around the target.
+    if (block < blocks && target - cost_before(block) > cost_before(block + 1) - target) ++block;
+    range_first_[static_cast<std::size_t>(t)] = std::min(block * kBlock, n);
+  }
 }
 
 void AosKernel::load(const SystemState& state) {
@@ -90,8 +80,10 @@ void AosKernel::load(const SystemState& state) {
   force_.assign(n, Vec3::Zero());
   nonaffine_displacement_.assign(n, Vec3::Zero());
   block_samples_.resize((n + kBlock - 1) / kBlock);
+  row_start_.clear();
+  split_ranges();
   const double offset = setup_.box.offset(step_, setup_.dt);
-  rebuild(offset, state.contacts);
+  rebuild_serially(offset, state.contacts, step_);
 
   // The net force at the loaded time, summed over the given contacts in their
   // order, as the oracle does.
@@ -106,7 +98,7 @@ void AosKernel::load(const SystemState& state) {
   }
 }
 
-std::vector<ContactRecord> AosKernel::current_contacts() const {
+std::vector<ContactRecord> AosKernel::current_contacts(bool sorted) const {
   std::vector<ContactRecord> contacts;
   const std::size_t n = particles_.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -117,7 +109,7 @@ std::vector<ContactRecord> AosKernel::current_contacts() const {
       contacts.push_back({std::min(a, b), std::max(a, b), e.force});
     }
   }
-  std::sort(contacts.begin(), contacts.end());
+  if (sorted) std::sort(contacts.begin(), contacts.end());
   return contacts;
 }
 
@@ -130,30 +122,29 @@ void AosKernel::save(SystemState& state) const {
     state.position[p.id] = p.position;
     state.velocity[p.id] = p.velocity;
   }
-  state.contacts = current_contacts();
+  state.contacts = current_contacts(true);
 }
 
-void AosKernel::rebuild(double offset, const std::vector<ContactRecord>& history) {
+void AosKernel::begin_rebuild(const std::vector<ContactRecord>& history) {
   const std::size_t n = particles_.size();
-  const HistoryIndex old_contacts(n, history);
+  history_.assign(n, history);
   const std::uint32_t cell_count = cells_.cell_count();
-
   cell_of_.resize(n);
   for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cells_.cell_of(particles_[k].position);
   cell_start_.assign(cell_count + 1, 0);
   for (std::uint32_t c : cell_of_) ++cell_start_[c + 1];
   for (std::uint32_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
-  // Counting sort by cell; stable, so members of a cell stay in storage order.
+  // Counting sort by cell; stable, so the members of a cell stay in storage order.
   cell_members_.resize(n);
   {
     std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t k = 0; k < n; ++k) cell_members_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
   }
   if (options_.sort_at_rebuild) {
-    // Storage order becomes cell order: members of a cell are contiguous.
-    std::vector<Particle> sorted(n);
-    for (std::size_t k = 0; k < n; ++k) sorted[k] = particles_[cell_members_[k]];
-    particles_.swap(sorted);
+    // Storage order becomes cell order: the members of a cell are contiguous.
+    sorted_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) sorted_[k] = particles_[cell_members_[k]];
+    particles_.swap(sorted_);
     for (std::uint32_t c = 0; c < cell_count; ++c) {
       for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
         cell_of_[k] = c;
@@ -161,53 +152,103 @@ void AosKernel::rebuild(double offset, const std::vector<ContactRecord>& history
       }
     }
   }
+}
 
-  row_start_.assign(n + 1, 0);
-  neighbours_.clear();
-  neighbours_.reserve(n * 5);
+void AosKernel::build_rows(int thread, double offset) {
+  Scratch& scratch = scratch_[static_cast<std::size_t>(thread)];
+  const std::size_t first = range_begin(thread), last = range_end(thread);
+  scratch.rows.clear();
+  scratch.row_length.assign(last - first, 0);
   const double cutoff = setup_.law.contact_distance + setup_.skin;
   const double cutoff_squared = cutoff * cutoff;
   std::vector<std::uint32_t> candidates;
   std::vector<std::uint32_t> row;
-  std::uint32_t candidates_of = cell_count;  // none yet
-  for (std::size_t i = 0; i < n; ++i) {
+  std::uint32_t candidates_of = cells_.cell_count();  // none yet
+  for (std::size_t i = first; i < last; ++i) {
     if (cell_of_[i] != candidates_of) {
       candidates_of = cell_of_[i];
       cells_.candidate_cells(candidates_of, offset, candidates);
+      std::size_t members = 0;
+      for (std::uint32_t c : candidates) members += cell_start_[c + 1] - cell_start_[c];
+      row.resize(members);
     }
     const Vec3& xi = particles_[i].position;
-    row.clear();
+    std::uint32_t found = 0;
     for (std::uint32_t c : candidates) {
-      for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      // The members of a cell are in ascending storage order: skip those up to i.
+      std::uint32_t k = cell_start_[c];
+      const std::uint32_t end = cell_start_[c + 1];
+      while (k < end && cell_members_[k] <= i) ++k;
+      for (; k < end; ++k) {
         const std::uint32_t j = cell_members_[k];
-        if (j <= i) continue;
         const Separation sep = minimum_image(setup_.box, offset, particles_[j].position - xi);
-        if (sep.vector.squaredNorm() < cutoff_squared) row.push_back(j);
+        const Vec3& d = sep.vector;  // reduced by components: see evaluate_range
+        row[found] = j;
+        found += d.x() * d.x() + d.y() * d.y() + d.z() * d.z() < cutoff_squared ? 1u : 0u;
       }
     }
-    std::sort(row.begin(), row.end());
     const std::uint32_t id_i = particles_[i].id;
-    for (std::uint32_t j : row) {
+    for (std::uint32_t m = 0; m < found; ++m) {
+      const std::uint32_t j = row[m];
       const std::uint32_t id_j = particles_[j].id;
-      const double* force = old_contacts.find(std::min(id_i, id_j), std::max(id_i, id_j));
-      neighbours_.push_back({j, force ? 1u : 0u, force ? *force : 0.0});
+      const double* force = history_.find(std::min(id_i, id_j), std::max(id_i, id_j));
+      scratch.rows.push_back({j, force ? 1u : 0u, force ? *force : 0.0});
     }
-    row_start_[i + 1] = static_cast<std::uint32_t>(neighbours_.size());
+    scratch.row_length[i - first] = found;
   }
+}
 
+void AosKernel::finish_rebuild(std::uint64_t step) {
+  const std::size_t n = particles_.size();
+  row_start_.resize(n + 1);
+  row_start_[0] = 0;
+  std::size_t entries = 0;
+  for (int t = 0; t < setup_.threads; ++t) entries += scratch_[static_cast<std::size_t>(t)].rows.size();
+  neighbours_.resize(entries);
+  entry_row_.resize(entries);
+  std::size_t at = 0;
+  for (int t = 0; t < setup_.threads; ++t) {
+    const Scratch& s = scratch_[static_cast<std::size_t>(t)];
+    std::copy(s.rows.begin(), s.rows.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(at));
+    at += s.rows.size();
+    const std::size_t first = range_begin(t);
+    for (std::size_t r = 0; r < s.row_length.size(); ++r) {
+      const std::size_t i = first + r;
+      row_start_[i + 1] = row_start_[i] + s.row_length[r];
+      std::fill(entry_row_.begin() + row_start_[i], entry_row_.begin() + row_start_[i + 1],
+                static_cast<std::uint32_t>(i));
+    }
+  }
+  // Pair-loop scratch for the widest sweep of rows.
+  std::size_t widest = 0;
+  for (std::size_t begin = 0; begin < n; begin += kSweep) {
+    const std::size_t end = std::min(n, begin + kSweep);
+    widest = std::max<std::size_t>(widest, row_start_[end] - row_start_[begin]);
+  }
+  for (Scratch& s : scratch_) {
+    if (s.candidates.size() < widest + 1) s.candidates.resize(widest + 1);
+    if (s.kept_slots.size() < widest + 1) s.kept_slots.resize(widest + 1);
+  }
   for (std::size_t k = 0; k < n; ++k) {
     nonaffine_displacement_[k].setZero();
     particles_[k].build_height = particles_[k].position.z();
   }
-  build_step_ = step_;
+  split_ranges();
+  build_step_ = step;
   ++counters_.rebuilds;
 }
 
-bool AosKernel::list_may_be_stale(double max_displacement_squared) const {
+void AosKernel::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
+  begin_rebuild(history);
+  for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
+  finish_rebuild(step);
+}
+
+bool AosKernel::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
   if (setup_.skin <= 0.0) return true;
   // sqrt is monotonic and correctly rounded: this is the largest |D| exactly.
   const double max_displacement = std::sqrt(max_displacement_squared);
-  const double elapsed = static_cast<double>(step_ - build_step_) * setup_.dt;
+  const double elapsed = static_cast<double>(step - build_step_) * setup_.dt;
   return neighbour_list_may_be_stale(max_displacement, elapsed, setup_.box.shear_rate, setup_.law.contact_distance,
                                      setup_.skin);
 }
@@ -220,16 +261,28 @@ double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double of
   double max_squared = 0.0;
   for (std::size_t i = first; i < last; ++i) {
     Particle& p = particles_[i];
-    p.velocity += kick * force_[i];
-    p.position += dt * p.velocity;
-    Vec3 affine_velocity = Vec3::Zero();
-    affine_velocity.x() = shear_rate * p.build_height;
-    Vec3& displacement = nonaffine_displacement_[i];
-    displacement += dt * (p.velocity - affine_velocity);
-    const int crossings = wrap_into_box(setup_.box, offset, p.position, p.velocity);
-    // The velocity jumped by the image velocity; move the affine reference with it.
-    p.build_height -= crossings * side;
-    max_squared = std::max(max_squared, displacement.squaredNorm());
+    // Component by component, the same operations as the oracle's vector
+    // expressions, without whole-vector reads of just-written memory.
+    double* const x = p.position.data();
+    double* const v = p.velocity.data();
+    const double* const f = force_[i].data();
+    double* const displacement = nonaffine_displacement_[i].data();
+    double squared = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      v[d] += kick * f[d];
+      x[d] += dt * v[d];
+      // Non-affine velocity: v minus the mean flow at the build height.
+      const double affine = d == 0 ? shear_rate * p.build_height : 0.0;
+      displacement[d] += dt * (v[d] - affine);
+      squared += displacement[d] * displacement[d];
+    }
+    max_squared = std::max(max_squared, squared);
+    // Inside the box wrap_into_box changes nothing; skip it there.
+    if (!(x[0] >= 0.0 && x[0] < side && x[1] >= 0.0 && x[1] < side && x[2] >= 0.0 && x[2] < side)) {
+      const int crossings = wrap_into_box(setup_.box, offset, p.position, p.velocity);
+      // The velocity jumped by the image velocity; move the affine reference with it.
+      p.build_height -= crossings * side;
+    }
   }
   return max_squared;
 }
@@ -251,48 +304,99 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
   const Particle* const particles = particles_.data();
   Vec3* const force = force_.data();
   Neighbour* const neighbours = neighbours_.data();
-  for (std::size_t block_end = last; block_end > first;) {
-    const std::size_t block_begin = (block_end - 1) / kBlock * kBlock;
-    for (std::size_t i = block_end; i-- > block_begin;) {
-      const Particle& pi = particles[i];
-      Vec3 fi = Vec3::Zero();
-      for (std::uint32_t p = row_start_[i], end = row_start_[i + 1]; p < end; ++p) {
-        Neighbour& e = neighbours[p];
-        const std::uint32_t j = e.partner;
-        const Particle& pj = particles[j];
-        const Separation sep = minimum_image(box, offset, pj.position - pi.position);
-        const double r_squared = sep.vector.squaredNorm();
-        if (r_squared >= r0_squared_bound) {
-          e.in_contact = 0;
-          continue;
-        }
-        const double r = std::sqrt(r_squared);
-        if (r >= r0) {
-          e.in_contact = 0;
-          continue;
-        }
-        const Vec3 dv = image_relative_velocity(box, pi.velocity, pj.velocity, sep.image_z);
-        const double approach = approach_increment(sep.vector, r, dv, dt);
-        const bool new_contact = e.in_contact == 0;
-        const double f = update(new_contact ? 0.0 : e.force, approach, r0 - r, new_contact);
-        e.force = f;
-        e.in_contact = 1;
-        ++contacts;
-        const Vec3 pair_force = (f / r) * sep.vector;  // on j; -pair_force on i
-        fi -= pair_force;
-        if (j < last) {
-          force[j] += pair_force;
-        } else {
-          // Partner owned by a higher thread: deferred (only when threads > 1).
-          std::size_t owner = static_cast<std::size_t>(thread) + 1;
-          while (j >= range_end(static_cast<int>(owner))) ++owner;
-          deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, pair_force});
-        }
-        if constexpr (Sample) add_contact_sample(block_samples_[block_begin / kBlock], sep.vector, r, f);
-      }
-      force[i] = fi;
+  const std::uint32_t* const entry_row = entry_row_.data();
+  Scratch& scratch = scratch_[static_cast<std::size_t>(thread)];
+  Candidate* const candidates = scratch.candidates.data();
+  std::uint32_t* const kept_slots = scratch.kept_slots.data();
+
+  // Sweeps of kSweep rows from the top of the range down. The loops below run
+  // over list entries, not rows: rows are short and of varying length, and a
+  // loop per row would mispredict its exit about once per particle.
+  for (std::size_t sweep_end = last; sweep_end > first;) {
+    const std::size_t sweep_begin = std::max(first, (sweep_end - 1) / kSweep * kSweep);
+    const std::uint32_t entries_begin = row_start_[sweep_begin], entries_end = row_start_[sweep_end];
+
+    // Pass 1, every entry: separation into its own slot; the slot is listed as
+    // kept when the pair may be in contact. The kept count advances without a
+    // branch: the in/out test is unpredictable. As few stores as possible here:
+    // the rest waits for pass 2, which sees the kept pairs only.
+    std::uint32_t kept = 0;
+    for (std::uint32_t p = entries_begin; p < entries_end; ++p) {
+      Neighbour& e = neighbours[p];
+      const Particle& pi = particles[entry_row[p]];
+      const Particle& pj = particles[e.partner];
+      const Separation sep = minimum_image(box, offset, pj.position - pi.position);
+      // Copied and reduced component by component: whole-vector (packet) reads
+      // of these just-written temporaries would stall on store forwarding.
+      const double dx = sep.vector.x(), dy = sep.vector.y(), dz = sep.vector.z();
+      const std::uint32_t slot = p - entries_begin;
+      Candidate& c = candidates[slot];
+      c.separation.x() = dx;
+      c.separation.y() = dy;
+      c.separation.z() = dz;
+      c.image_z = sep.image_z;
+      c.r_squared = dx * dx + dy * dy + dz * dz;
+      c.in_contact = e.in_contact;
+      e.in_contact = 0;
+      kept_slots[kept] = slot;
+      kept += c.r_squared < r0_squared_bound ? 1u : 0u;
     }
-    block_end = block_begin;
+
+    // Pass 2, the kept pairs: contact law and history. Independent iterations,
+    // so the square roots and divisions of successive pairs overlap.
+    for (std::uint32_t k = 0; k < kept; ++k) {
+      const std::uint32_t slot = kept_slots[k];
+      Candidate& c = candidates[slot];
+      Neighbour& e = neighbours[entries_begin + slot];
+      c.row = entry_row[entries_begin + slot];
+      c.partner = e.partner;
+      const double r = std::sqrt(c.r_squared);
+      if (r >= r0) {  // rare: r^2 within rounding of r0^2
+        c.force_over_distance = 0.0;
+        c.in_contact = 0;
+        continue;
+      }
+      const Vec3 dv = image_relative_velocity(box, particles[c.row].velocity, particles[c.partner].velocity, c.image_z);
+      // Through memory, component by component (see pass 1).
+      Vec3& relative_velocity = c.relative_velocity;
+      relative_velocity.x() = dv.x();
+      relative_velocity.y() = dv.y();
+      relative_velocity.z() = dv.z();
+      const double approach = approach_increment(c.separation, r, relative_velocity, dt);
+      const bool new_contact = c.in_contact == 0;
+      const double f = update(new_contact ? 0.0 : e.force, approach, r0 - r, new_contact);
+      e.force = f;
+      e.in_contact = 1;
+      c.force = f;
+      c.force_over_distance = f / r;
+      c.in_contact = 1;
+      if constexpr (Sample) c.r_squared = r;
+    }
+
+    // Pass 3, net forces in the fixed order: entries from the last down, so a
+    // particle gets its own entries (last first) and then those of the rows
+    // below it, from the nearest down. Rows are zeroed first; a kept pair that
+    // is not in contact adds an exact zero.
+    for (std::size_t i = sweep_begin; i < sweep_end; ++i) force[i].setZero();
+    for (std::uint32_t k = kept; k-- > 0;) {
+      const Candidate& c = candidates[kept_slots[k]];
+      contacts += c.in_contact;
+      const Vec3 pair_force = c.force_over_distance * c.separation;  // on j; -pair_force on i
+      force[c.row] -= pair_force;
+      const std::uint32_t j = c.partner;
+      if (j < last) {
+        force[j] += pair_force;
+      } else {
+        // Partner owned by a higher thread: deferred (only when threads > 1).
+        std::size_t owner = static_cast<std::size_t>(thread) + 1;
+        while (j >= range_end(static_cast<int>(owner))) ++owner;
+        deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, pair_force});
+      }
+      if constexpr (Sample) {
+        if (c.in_contact) add_contact_sample(block_samples_[c.row / kBlock], c.separation, c.r_squared, c.force);
+      }
+    }
+    sweep_end = sweep_begin;
   }
   return contacts;
 }
@@ -319,33 +423,40 @@ void AosKernel::sample_particles(int thread) {
 template <ContactModel Model, bool Sample>
 StepSample AosKernel::step_with() {
   const std::size_t n = particles_.size();
-  const double offset = setup_.box.offset(step_ + 1, setup_.dt);
+  const std::uint64_t next_step = step_ + 1;
+  const double offset = setup_.box.offset(next_step, setup_.dt);
   if constexpr (Sample) {
     for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
   }
-  auto advance = [&](double max_displacement_squared) {
-    ++step_;
-    ++counters_.steps;
-    if (list_may_be_stale(max_displacement_squared)) rebuild(offset, {});
-  };
 
   std::uint64_t contacts = 0;
   if (setup_.threads == 1) {
-    advance(kick_drift_wrap(0, n, offset));
+    if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
+      rebuild_serially(offset, current_contacts(false), next_step);
+    }
     contacts = evaluate_range<Model, Sample>(0, offset);
     if constexpr (Sample) sample_particles(0);
   } else {
+    std::vector<ContactRecord> history;
 #pragma omp parallel num_threads(setup_.threads)
     {
       const int thread = omp_get_thread_num();
       thread_max_displacement_[thread] = kick_drift_wrap(range_begin(thread), range_end(thread), offset);
 #pragma omp barrier
+      double max_squared = 0.0;
+      for (int t = 0; t < setup_.threads; ++t) max_squared = std::max(max_squared, thread_max_displacement_[t]);
+      // Every thread reaches the same decision from the same numbers.
+      if (list_may_be_stale(max_squared, next_step)) {
 #pragma omp single
-      {
-        double max_squared = 0.0;
-        for (int t = 0; t < setup_.threads; ++t) max_squared = std::max(max_squared, thread_max_displacement_[t]);
-        advance(max_squared);
-      }  // implicit barrier: the list is current for everyone
+        {
+          history = current_contacts(false);
+          begin_rebuild(history);
+        }  // implicit barrier
+        build_rows(thread, offset);
+#pragma omp barrier
+#pragma omp single
+        finish_rebuild(next_step);
+      }
       thread_contacts_[thread] = evaluate_range<Model, Sample>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
@@ -354,13 +465,13 @@ StepSample AosKernel::step_with() {
     }
     for (int t = 0; t < setup_.threads; ++t) contacts += thread_contacts_[t];
   }
+  step_ = next_step;
+  ++counters_.steps;
   counters_.contact_updates += contacts;
 
   StepSample result;
-  result.contacts = contacts;
   if constexpr (Sample) {
     reset_sample(result, setup_.profile_bins);
-    result.contacts = contacts;
     // Block order, whatever the thread count.
     for (const StepSample& s : block_samples_) {
       result.contact_virial += s.contact_virial;
@@ -371,6 +482,7 @@ StepSample AosKernel::step_with() {
       }
     }
   }
+  result.contacts = contacts;
   return result;
 }
 

@@ -1,32 +1,32 @@
 #pragma once
 // The `aos` kernel: array-of-structs particles, a Verlet half list with a skin
 // built in O(N) from a Lees-Edwards cell grid, the force history stored in the
-// list entries, OpenMP on up to 2 threads. Units: physics/units.hpp.
+// list entries, OpenMP on up to 2 threads. Units: physics/units.hpp. Design
+// notes and measurements: kernels/aos/README.md.
 //
 // List. Pairs within r0 + skin, one entry per pair under its lower storage
-// index, each row sorted by partner. Rebuilt only when list_staleness.hpp says
-// a contact may have been missed, with the non-affine displacement measured
-// exactly as the oracle measures it. At a rebuild the particles may be re-sorted
-// by cell (z slabs) for locality; their ids travel with them, so save() returns
-// the state indexed by the original ids.
+// index. Rebuilt only when list_staleness.hpp says a contact may have been
+// missed, with the non-affine displacement measured as the oracle measures it.
+// At a rebuild the particles are re-sorted by cell (z slabs) for locality; their
+// ids travel with them, so save() returns the state indexed by the original ids.
 //
 // History. Each entry carries the pair's force and an in-contact flag. A rebuild
 // looks every new pair up by its particle ids among the contacts of the old list
-// (a per-particle index of old contacts keyed by the lower id), so neither the
-// re-sort nor a change of which particle owns the entry can lose or alter f.
+// (aos/history_index.hpp), so neither the re-sort nor a change of which particle
+// owns the entry can lose or alter f.
 //
-// Threads and races. Contributions to a particle's net force are summed in one
-// fixed order: its own row (ascending partner), then the rows below it in
-// descending order. Serially that is what processing rows from the top down
-// gives. With T threads each thread owns a contiguous range of rows/particles
-// and walks it from the top down; a pair whose partner lies in a higher thread's
-// range is not written but deferred (partner, f n) and, after a barrier, the
-// owner adds the deferred contributions of the lower threads, the nearest range
-// first. No two threads write one particle, the history of a pair is written
-// only by the owner of its row, and every sum has the same order for any thread
-// count, so results are bitwise identical for 1 and 2 threads. Sampled sums are
-// accumulated per fixed block of 256 particles and added in block order for the
-// same reason.
+// Threads and races. The contributions to a particle's net force are summed in
+// one fixed order: its own list entries, last first, then the rows below it,
+// from the nearest down. That is the order of a walk over the list from its last
+// entry to its first. With T threads each thread owns a contiguous range of
+// particles (whole blocks of kBlock) and walks its rows that way; a pair whose
+// partner lies in a higher thread's range is not written but deferred
+// (partner, f n), and after a barrier the owner adds the deferred contributions
+// of the lower threads, the nearest range first. No two threads write one
+// particle, a pair's history is written only by the owner of its row, and every
+// sum has the same order for any thread count: results are bitwise identical for
+// 1 and 2 threads. Sampled sums are accumulated per block and added in block
+// order for the same reason.
 
 #include <array>
 #include <cstdint>
@@ -35,6 +35,7 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
+#include "aos/history_index.hpp"
 #include "aos/lees_edwards_cells.hpp"
 
 namespace shearbench {
@@ -52,6 +53,8 @@ class AosKernel {
       "OpenMP with deferred cross-range forces (bitwise identical for 1 and 2 threads)";
   static constexpr int max_threads = 2;
 
+  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
+  // negative skin, or a box not wider than 2 (r0 + skin).
   explicit AosKernel(const KernelSetup& setup) : AosKernel(setup, AosOptions{}) {}
   AosKernel(const KernelSetup& setup, AosOptions options);
 
@@ -81,7 +84,29 @@ class AosKernel {
     Vec3 force;  // to add to the particle's net force
   };
 
-  static constexpr std::size_t kBlock = 256;  // particles per sampling block
+  // Pass 1 of the pair loop writes one of these per list entry of a sweep;
+  // passes 2 and 3 read back the pairs that may be in contact.
+  struct Candidate {
+    Vec3 separation;         // x_j(image) - x_i
+    Vec3 relative_velocity;  // of j's image
+    double r_squared;        // then r, when sampling
+    double force;            // new f (pass 2)
+    double force_over_distance;
+    std::uint32_t row;         // storage index i of the pair (i, partner)
+    std::uint32_t partner;
+    std::uint32_t in_contact;  // before the step in, after it out
+    int image_z;               // from minimum_image
+  };
+
+  struct Scratch {
+    std::vector<Candidate> candidates;      // one slot per list entry of a sweep
+    std::vector<std::uint32_t> kept_slots;  // the slots that may be in contact, in order
+    std::vector<Neighbour> rows;            // rebuild: this thread's rows
+    std::vector<std::uint32_t> row_length;  // rebuild: entries per row
+  };
+
+  static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
 
   template <ContactModel Model, bool Sample>
   StepSample step_with();
@@ -90,11 +115,24 @@ class AosKernel {
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);
-  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared) const;
-  void rebuild(double offset, const std::vector<ContactRecord>& history);
-  [[nodiscard]] std::vector<ContactRecord> current_contacts() const;
+  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const;
 
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept;
+  // A rebuild in three parts so that threads can share the middle one: bin (and
+  // sort) the particles and index the old contacts; build the rows of one
+  // thread's range; join the rows into the list.
+  void begin_rebuild(const std::vector<ContactRecord>& history);
+  void build_rows(int thread, double offset);
+  void finish_rebuild(std::uint64_t step);
+  void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step);
+
+  // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
+  [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
+
+  // Thread t owns particles and rows [range_begin(t), range_end(t)).
+  void split_ranges();
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept {
+    return range_first_[static_cast<std::size_t>(thread)];
+  }
   [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
 
   KernelSetup setup_;
@@ -108,16 +146,21 @@ class AosKernel {
 
   std::vector<std::uint32_t> row_start_;  // CSR over storage index, size N + 1
   std::vector<Neighbour> neighbours_;
+  std::vector<std::uint32_t> entry_row_;  // the row (storage index) of each entry
   std::uint64_t build_step_ = 0;
 
   // Scratch reused between rebuilds and steps.
+  aos::HistoryIndex history_;
   std::vector<std::uint32_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_members_;
+  std::vector<Particle> sorted_;
   std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
   std::vector<StepSample> block_samples_;
-  std::array<double, 8> thread_max_displacement_{};
-  std::array<std::uint64_t, 8> thread_contacts_{};
+  std::vector<Scratch> scratch_;  // per thread
+  std::array<std::size_t, max_threads + 1> range_first_{};
+  std::array<double, max_threads> thread_max_displacement_{};
+  std::array<std::uint64_t, max_threads> thread_contacts_{};
 
   KernelCounters counters_;
 };

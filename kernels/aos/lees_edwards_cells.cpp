@@ -51,8 +51,10 @@ void LeesEdwardsCells::candidate_cells(std::uint32_t cell, double offset, std::v
   // Slack on the shifted x interval so that rounding of offset / width cannot drop
   // a cell at the edge; an extra candidate cell costs only distance checks.
   const double slack = 1e-9 * side_;
-  auto add = [&out](std::uint32_t c) {
-    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  // At least 5 cells per side keep the (at most 5-cell) ranges free of repeats.
+  const bool may_repeat = *std::min_element(cells_.begin(), cells_.end()) < 5;
+  auto add = [&out, may_repeat](std::uint32_t c) {
+    if (!may_repeat || std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
   };
   for (std::int64_t dz = -1; dz <= 1; ++dz) {
     const std::int64_t z = cz + dz;
