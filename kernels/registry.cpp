@@ -4,7 +4,10 @@
 #include <stdexcept>
 
 #include "aos/aos_kernel.hpp"
+#include "cells_coloured/coloured_cell_kernel.hpp"
 #include "oracle/oracle_kernel.hpp"
+#include "soa/soa_kernel.hpp"
+#include "simd/simd_kernel.hpp"
 
 namespace shearbench {
 namespace {
@@ -25,6 +28,10 @@ constexpr KernelInfo info_of() {
 constexpr std::array kKernels{
     info_of<OracleKernel>(),
     info_of<AosKernel>(),
+    info_of<ColouredCellKernel>(),
+    info_of<SoaKernel>(),
+    info_of<SimdKernel>(),
+    info_of<SimdFloatKernel>(),
 };
 
 }  // namespace

@@ -27,4 +27,12 @@ build/release/suite/bench/shearbench_bench --features --benchmark_repetitions=3 
 mv results/feature_costs.json.tmp results/feature_costs.json
 python3 scripts/bench_report.py --features results/feature_costs.json results
 python3 scripts/plan_report.py "$shearbench" suite/scenes results
+
+# LAMMPS (gran/hooke and the series style) beside the suite's kernels, measured in
+# one invocation on the same exported scene, at N ~ 1e4 and 1e5.
+if [ -x build/release/suite/lammps/shearbench-lammps ]; then
+  python3 suite/lammps/lammps_comparison.py --build build/release --n 10976 --out results/lammps_comparison.json
+  python3 suite/lammps/lammps_comparison.py --build build/release --n 108000 --steps 400 --repeat 1 \
+    --out results/lammps_comparison_108000.json
+fi
 echo "main job: results/ holds the files listed in results/README.md"

@@ -55,7 +55,7 @@ ShearScene bench_scene(std::size_t particles, double phi, const std::string& ker
 // The kernel that prepares the pre-sheared states: the fastest registered one
 // that is not the oracle, if there is one.
 std::string preparing_kernel() {
-  for (const char* name : {"cells-coloured", "aos", "soa", "simd"}) {
+  for (const char* name : {"soa", "aos", "simd", "cells-coloured"}) {
     for (const KernelInfo& info : registered_kernels()) {
       if (info.name == name) return name;
     }

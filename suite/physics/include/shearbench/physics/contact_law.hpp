@@ -61,7 +61,9 @@ struct ContactUpdate<ContactModel::series> {
   // the part of the step spent in contact is approximated by a whole step's.
   [[nodiscard]] double operator()(double force, double approach, double overlap,
                                   bool new_contact) const noexcept {
-    if (new_contact) approach = std::fmin(approach, overlap);
+    // A plain comparison, not std::fmin: that is a library call without
+    // -ffinite-math-only and would keep the contact law from vectorising.
+    if (new_contact && overlap < approach) approach = overlap;
     return force * decay + gain * approach;
   }
 };

@@ -60,6 +60,10 @@ struct Separation {
 // and the velocity by the image velocity; returns the number of upward crossings
 // (negative for downward) so that callers can keep affine reference data in step.
 inline int wrap_into_box(const LeesEdwardsBox& box, double offset, Vec3& x, Vec3& v) noexcept {
+  // Nearly every particle is inside after a step: skip the divisions.
+  if (x.x() >= 0.0 && x.x() < box.side && x.y() >= 0.0 && x.y() < box.side && x.z() >= 0.0 && x.z() < box.side) {
+    return 0;
+  }
   const double kz = std::floor(x.z() / box.side);
   if (kz != 0.0) {
     x.z() -= kz * box.side;

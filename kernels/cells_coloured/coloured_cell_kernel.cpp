@@ -1,0 +1,646 @@
+#include "cells_coloured/coloured_cell_kernel.hpp"
+
+#include <immintrin.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <shearbench/physics/pair_geometry.hpp>
+
+namespace shearbench {
+namespace {
+
+using cells_coloured::HistoryEntry;
+using cells_coloured::kMaxSegmentsPerRow;
+using cells_coloured::PairHistoryTable;
+using cells_coloured::Segment;
+
+const KernelSetup& checked(const KernelSetup& setup) {
+  if (setup.threads < 1 || setup.threads > ColouredCellKernel::max_threads) {
+    throw std::invalid_argument("threads = " + std::to_string(setup.threads) +
+                                " is out of range for kernel 'cells-coloured': it must be between 1 and " +
+                                std::to_string(ColouredCellKernel::max_threads));
+  }
+  if (!(setup.skin >= 0.0)) {
+    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
+  }
+  return setup;
+}
+
+void reset_sample(StepSample& s, std::size_t bins) {
+  s.contact_virial.setZero();
+  s.kinetic.setZero();
+  s.profile_velocity_sum.assign(bins, 0.0);
+  s.profile_count.assign(bins, 0.0);
+  s.contacts = 0;
+}
+
+// Stamps are renumbered well before they could wrap around.
+constexpr std::uint32_t kLastStamp = 0xfffffff0u;
+
+}  // namespace
+
+void ColouredCellKernel::Particles::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz}) v->resize(n);
+  id.resize(n);
+}
+
+ColouredCellKernel::ColouredCellKernel(const KernelSetup& setup)
+    : setup_(checked(setup)),
+      series_update_(setup.law, setup.dt),
+      parallel_update_(setup.law, setup.dt),
+      grid_(setup.box, setup.law.contact_distance + setup.skin),
+      units_(grid_.row_count()),
+      threads_(static_cast<std::size_t>(setup.threads)) {
+  cell_start_.assign(grid_.cell_count() + 1, 0);
+}
+
+void ColouredCellKernel::load(const SystemState& state) {
+  const std::size_t n = state.size();
+  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
+  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
+  for (const ContactRecord& c : state.contacts) {
+    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
+  }
+  step_ = state.step;
+  particles_.resize(n);
+  sorted_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    particles_.x[k] = state.position[k].x();
+    particles_.y[k] = state.position[k].y();
+    particles_.z[k] = state.position[k].z();
+    particles_.vx[k] = state.velocity[k].x();
+    particles_.vy[k] = state.velocity[k].y();
+    particles_.vz[k] = state.velocity[k].z();
+    particles_.id[k] = static_cast<std::uint32_t>(k);
+  }
+  for (auto* v : {&fx_, &fy_, &fz_, &build_x_, &build_y_, &build_z_}) v->assign(n, 0.0);
+  cell_of_.resize(n);
+  source_slot_.resize(n);
+  block_samples_.resize((n + kBlock - 1) / kBlock);
+
+  // Sort first (with no history), then key the loaded history by slot.
+  history_[0].reset(n, 4);
+  history_[1].reset(n, 4);
+  current_ = 0;
+  stamp_ = 1;
+  new_slot_.resize(n);
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  rebuild(0, 1, offset);
+  std::vector<std::uint32_t> slot_of(n);
+  for (std::size_t k = 0; k < n; ++k) slot_of[particles_.id[k]] = static_cast<std::uint32_t>(k);
+  std::vector<std::uint32_t> per_row(n, 0);
+  for (const ContactRecord& c : state.contacts) ++per_row[std::min(slot_of[c.i], slot_of[c.j])];
+  const std::size_t capacity = std::max<std::size_t>(4, n ? *std::max_element(per_row.begin(), per_row.end()) : 0);
+  history_[0].reset(n, capacity);
+  history_[1].reset(n, capacity);
+  for (const ContactRecord& c : state.contacts) {
+    const std::uint32_t a = slot_of[c.i], b = slot_of[c.j];
+    history_[current_].append(std::min(a, b), std::max(a, b), c.force, stamp_);
+  }
+
+  // The net force at the loaded time, summed over the given contacts in their
+  // order, as the oracle does.
+  const Particles& p = particles_;
+  for (const ContactRecord& c : state.contacts) {
+    const std::uint32_t i = slot_of[c.i], j = slot_of[c.j];
+    const Vec3 d = Vec3(p.x[j], p.y[j], p.z[j]) - Vec3(p.x[i], p.y[i], p.z[i]);
+    const Vec3 normal = minimum_image(setup_.box, offset, d).vector.normalized();
+    const Vec3 f = c.force * normal;
+    fx_[i] -= f.x();
+    fy_[i] -= f.y();
+    fz_[i] -= f.z();
+    fx_[j] += f.x();
+    fy_[j] += f.y();
+    fz_[j] += f.z();
+  }
+}
+
+void ColouredCellKernel::save(SystemState& state) const {
+  const std::size_t n = particles_.id.size();
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  state.step = step_;
+  state.position.resize(n);
+  state.velocity.resize(n);
+  const Particles& p = particles_;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 x(p.x[k], p.y[k], p.z[k]);
+    Vec3 v(p.vx[k], p.vy[k], p.vz[k]);
+    wrap_into_box(setup_.box, offset, x, v);  // positions are unwrapped between rebuilds
+    state.position[p.id[k]] = x;
+    state.velocity[p.id[k]] = v;
+  }
+  state.contacts.clear();
+  const PairHistoryTable& table = history_[current_];
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::uint32_t e = 0, count = table.count(k, stamp_); e < count; ++e) {
+      const std::uint32_t a = p.id[k], b = p.id[table.partner(k, e)];
+      state.contacts.push_back({std::min(a, b), std::max(a, b), table.force(k, e)});
+    }
+  }
+  std::sort(state.contacts.begin(), state.contacts.end());
+}
+
+// Wraps every particle into the box, sorts the storage by cell (stable, so the
+// order is the same for any thread count) and moves the history rows along.
+// Called by every thread of the team (or serially with threads = 1).
+void ColouredCellKernel::rebuild(int thread, int threads, double offset) {
+  const std::uint32_t cells = grid_.cell_count();
+  const std::size_t first = range_begin(thread, threads), last = range_begin(thread + 1, threads);
+  ThreadScratch& scratch = threads_[static_cast<std::size_t>(thread)];
+  scratch.cell_counts.assign(cells, 0);
+  Particles& p = particles_;
+  for (std::size_t k = first; k < last; ++k) {
+    Vec3 x(p.x[k], p.y[k], p.z[k]);
+    Vec3 v(p.vx[k], p.vy[k], p.vz[k]);
+    wrap_into_box(setup_.box, offset, x, v);
+    p.x[k] = x.x();
+    p.y[k] = x.y();
+    p.z[k] = x.z();
+    p.vx[k] = v.x();
+    p.vy[k] = v.y();
+    p.vz[k] = v.z();
+    const std::uint32_t c = grid_.cell_of(x.x(), x.y(), x.z());
+    cell_of_[k] = c;
+    ++scratch.cell_counts[c];
+  }
+#pragma omp barrier
+#pragma omp single
+  {
+    std::uint32_t running = 0;
+    for (std::uint32_t c = 0; c < cells; ++c) {
+      cell_start_[c] = running;
+      for (int t = 0; t < threads; ++t) {
+        std::uint32_t& count = threads_[static_cast<std::size_t>(t)].cell_counts[c];
+        const std::uint32_t here = count;
+        count = running;  // becomes thread t's fill position in cell c
+        running += here;
+      }
+    }
+    cell_start_[cells] = running;
+  }
+  for (std::size_t k = first; k < last; ++k) {
+    source_slot_[scratch.cell_counts[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
+  }
+#pragma omp barrier
+  for (std::size_t k = first; k < last; ++k) {
+    const std::uint32_t o = source_slot_[k];
+    new_slot_[o] = static_cast<std::uint32_t>(k);
+    sorted_.x[k] = p.x[o];
+    sorted_.y[k] = p.y[o];
+    sorted_.z[k] = p.z[o];
+    sorted_.vx[k] = p.vx[o];
+    sorted_.vy[k] = p.vy[o];
+    sorted_.vz[k] = p.vz[o];
+    sorted_.id[k] = p.id[o];
+    build_x_[k] = p.x[o];
+    build_y_[k] = p.y[o];
+    build_z_[k] = p.z[o];
+  }
+#pragma omp barrier
+  // The history moves to the new slots, each pair under its lower new slot.
+  // Every thread reads all old rows and keeps the pairs whose new row is in
+  // its own range: each row is written by one thread, in old-row order.
+  PairHistoryTable& target = history_[1 - current_];
+  const PairHistoryTable& source = history_[current_];
+  scratch.overflow.clear();
+  for (std::size_t o = 0, rows = source.rows(); o < rows; ++o) {
+    const std::uint32_t count = source.count(o, stamp_);
+    for (std::uint32_t e = 0; e < count; ++e) {
+      const std::uint32_t a = new_slot_[o], b = new_slot_[source.partner(o, e)];
+      const std::uint32_t row = std::min(a, b);
+      if (row < first || row >= last) continue;
+      const std::uint32_t partner = std::max(a, b);
+      if (!target.append(row, partner, source.force(o, e), stamp_)) {
+        scratch.overflow.push_back({row, partner, source.force(o, e)});
+      }
+    }
+  }
+#pragma omp barrier
+#pragma omp single
+  {
+    std::swap(particles_, sorted_);
+    current_ = 1 - current_;
+    ++counters_.rebuilds;
+    std::vector<HistoryEntry> overflow;
+    for (const ThreadScratch& t : threads_) overflow.insert(overflow.end(), t.overflow.begin(), t.overflow.end());
+    if (!overflow.empty()) grow_history(overflow);
+  }
+}
+
+double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
+  const double dt = setup_.dt;
+  const double kick = dt * (1.0 / setup_.mass);
+  Particles& p = particles_;
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict fx = fx_.data();
+  double* __restrict fy = fy_.data();
+  double* __restrict fz = fz_.data();
+  const double* __restrict bx = build_x_.data();
+  const double* __restrict by = build_y_.data();
+  const double* __restrict bz = build_z_.data();
+  double max_squared = 0.0;
+  for (std::size_t k = first; k < last; ++k) {
+    vx[k] += kick * fx[k];
+    vy[k] += kick * fy[k];
+    vz[k] += kick * fz[k];
+    x[k] += dt * vx[k];
+    y[k] += dt * vy[k];
+    z[k] += dt * vz[k];
+    fx[k] = 0.0;
+    fy[k] = 0.0;
+    fz[k] = 0.0;
+    const double dx = x[k] - bx[k], dy = y[k] - by[k], dz = z[k] - bz[k];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    max_squared = d2 > max_squared ? d2 : max_squared;
+  }
+  return max_squared;
+}
+
+// Evaluates the candidate pairs (i, j) of one unit in their order: the exact
+// contact test, the contact law with history, and the pair force added to both
+// particles (to i, then to j), so that each particle's force is summed in the
+// unit's pair order. Batched per unit, in two passes: the minimum-image
+// separation and relative velocity of every candidate (and a prefetch of its
+// history rows), then the contact law of those within r0. Independent
+// iterations let the square roots and divisions of successive pairs overlap;
+// passing the geometry through memory between the passes avoids whole-vector
+// reads of just-written Eigen temporaries, which stall on store forwarding
+// (measured: 4.2e6 -> 6.9e6 particle-steps/s on one core at N = 10976).
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                                        std::uint32_t count, double offset, UnitScratch& unit,
+                                        ThreadScratch& scratch) {
+  const ContactUpdate<Model> update = contact_update<Model>();
+  const LeesEdwardsBox box = setup_.box;
+  const double dt = setup_.dt;
+  const double r0 = setup_.law.contact_distance;
+  const Particles& p = particles_;
+  const double* __restrict px = p.x.data();
+  const double* __restrict py = p.y.data();
+  const double* __restrict pz = p.z.data();
+  if (scratch.geometry.size() < count) scratch.geometry.resize(2 * std::size_t{count});
+  PairGeometry* __restrict geometry = scratch.geometry.data();
+  const double* __restrict pvx = p.vx.data();
+  const double* __restrict pvy = p.vy.data();
+  const double* __restrict pvz = p.vz.data();
+  for (std::uint32_t c = 0; c < count; ++c) {
+    const std::uint32_t i = first[c], j = second[c];
+    const Separation sep = minimum_image(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
+    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), sep.image_z);
+    PairGeometry& g = geometry[c];
+    g.separation.x() = sep.vector.x();
+    g.separation.y() = sep.vector.y();
+    g.separation.z() = sep.vector.z();
+    g.relative_velocity.x() = dv.x();
+    g.relative_velocity.y() = dv.y();
+    g.relative_velocity.z() = dv.z();
+    const std::uint32_t row = i < j ? i : j;
+    history_[current_].prefetch(row);
+    history_[1 - current_].prefetch(row);
+  }
+
+  const PairHistoryTable& previous_table = history_[current_];
+  PairHistoryTable& next_table = history_[1 - current_];
+  const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
+  double* __restrict fx = fx_.data();
+  double* __restrict fy = fy_.data();
+  double* __restrict fz = fz_.data();
+  std::uint64_t contacts = 0;
+  for (std::uint32_t c = 0; c < count; ++c) {
+    const PairGeometry& g = geometry[c];
+    const double dx = g.separation.x(), dy = g.separation.y(), dz = g.separation.z();
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (r >= r0) continue;  // rare: the filter passes only a rounding margin beyond r0
+    const std::uint32_t i = first[c], j = second[c];
+    const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
+    const std::uint32_t row = i < j ? i : j;
+    const std::uint32_t partner = i < j ? j : i;
+    bool known = false;
+    const double before = previous_table.find_or(row, partner, previous_stamp, 0.0, known);
+    const double f = update(before, approach, r0 - r, !known);
+    if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
+    ++contacts;
+    // f n on j, -f n on i, with n = d / r as the oracle forms it.
+    const double pair_x = f * (dx / r), pair_y = f * (dy / r), pair_z = f * (dz / r);
+    fx[i] -= pair_x;
+    fy[i] -= pair_y;
+    fz[i] -= pair_z;
+    fx[j] += pair_x;
+    fy[j] += pair_y;
+    fz[j] += pair_z;
+    if constexpr (Sample) add_contact_sample(unit.sample, g.separation, r, f);
+  }
+  unit.contacts += contacts;
+}
+
+namespace {
+
+// Room the vector loops may write past what they return (whole vectors).
+constexpr std::uint32_t kVectorSlack = 8;
+
+// The candidates of one cell, gathered once: the segments' positions with
+// their image shifts applied, and their slots, contiguous, so that each
+// particle of the cell then scans one array instead of a few short segments
+// (whose loop exits would mispredict about once per segment and particle).
+struct Gathered {
+  double* x;
+  double* y;
+  double* z;
+  std::uint32_t* slot;
+};
+
+std::uint32_t gather_segments(const Segment* segments, int count, const double* __restrict x,
+                              const double* __restrict y, const double* __restrict z, Gathered out,
+                              std::uint32_t n) {
+  for (int s = 0; s < count; ++s) {
+    const Segment& seg = segments[s];
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    const __m512d sx = _mm512_set1_pd(seg.shift_x), sy = _mm512_set1_pd(seg.shift_y), sz = _mm512_set1_pd(seg.shift_z);
+    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (std::uint32_t j = seg.begin; j < seg.end; j += 8) {
+      const std::uint32_t left = seg.end - j;
+      const auto valid = static_cast<__mmask8>(left >= 8 ? 0xffu : (1u << left) - 1u);
+      _mm512_storeu_pd(out.x + n, _mm512_add_pd(_mm512_maskz_loadu_pd(valid, x + j), sx));
+      _mm512_storeu_pd(out.y + n, _mm512_add_pd(_mm512_maskz_loadu_pd(valid, y + j), sy));
+      _mm512_storeu_pd(out.z + n, _mm512_add_pd(_mm512_maskz_loadu_pd(valid, z + j), sz));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.slot + n),
+                          _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j)), lanes));
+      n += left >= 8 ? 8 : left;
+    }
+#else
+    for (std::uint32_t j = seg.begin; j < seg.end; ++j, ++n) {
+      out.x[n] = x[j] + seg.shift_x;
+      out.y[n] = y[j] + seg.shift_y;
+      out.z[n] = z[j] + seg.shift_z;
+      out.slot[n] = j;
+    }
+#endif
+  }
+  return n;
+}
+
+// Slots of gathered candidates [from, to) within sqrt(threshold) of (xi, yi,
+// zi), appended to pairs[n...] in order, without data-dependent branches. The
+// test only pre-selects: the exact contact test follows on the minimum-image
+// separation, so the vector and scalar versions give the same contacts.
+std::uint32_t scan_gathered(const Gathered& g, std::uint32_t from, std::uint32_t to, std::uint32_t i, double xi,
+                            double yi, double zi, double threshold, std::uint32_t* __restrict first,
+                            std::uint32_t* __restrict pairs, std::uint32_t n) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  const __m512d limit = _mm512_set1_pd(threshold);
+  const __m512d cx = _mm512_set1_pd(xi), cy = _mm512_set1_pd(yi), cz = _mm512_set1_pd(zi);
+  const __m256i own = _mm256_set1_epi32(static_cast<int>(i));
+  for (std::uint32_t k = from; k < to; k += 8) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(first + n), own);
+    const std::uint32_t left = to - k;
+    const auto valid = static_cast<__mmask8>(left >= 8 ? 0xffu : (1u << left) - 1u);
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(g.x + k), cx);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(g.y + k), cy);
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(g.z + k), cz);
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __mmask8 hit = _mm512_mask_cmp_pd_mask(valid, d2, limit, _CMP_LT_OQ);
+    const __m256i slots = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(g.slot + k));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(pairs + n), _mm256_maskz_compress_epi32(hit, slots));
+    n += static_cast<std::uint32_t>(__builtin_popcount(hit));
+  }
+#else
+  for (std::uint32_t k = from; k < to; ++k) {
+    const double dx = g.x[k] - xi, dy = g.y[k] - yi, dz = g.z[k] - zi;
+    first[n] = i;
+    pairs[n] = g.slot[k];
+    n += (dx * dx + dy * dy + dz * dz < threshold) ? 1u : 0u;
+  }
+#endif
+  return n;
+}
+
+std::uint32_t segment_slots(const Segment* segments, int count) {
+  std::uint32_t total = 0;
+  for (int s = 0; s < count; ++s) total += segments[s].end - segments[s].begin;
+  return total;
+}
+
+}  // namespace
+
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
+  const std::uint32_t n = grid_.per_side();
+  const std::uint32_t y = base % n, z = base / n;
+  const std::uint32_t y_next = y + 1 == n ? 0 : y + 1;
+  const std::uint32_t z_next = z + 1 == n ? 0 : z + 1;
+  const std::uint32_t row_a = base, row_b = z * n + y_next, row_c = z_next * n + y, row_d = z_next * n + y_next;
+  const double side = setup_.box.side;
+  const double b_y = y + 1 == n ? side : 0.0;  // image shift of row B
+  const bool across = z + 1 == n;               // rows C and D are the Lees-Edwards image above
+  const double c_x = across ? offset : 0.0, c_z = across ? side : 0.0;
+  const double r0 = setup_.law.contact_distance;
+  // Candidates pass on the shifted distance with a margin; the oracle's test
+  // r < r0 on the minimum-image separation decides.
+  const double threshold = r0 * r0 * (1.0 + 1e-10);
+  const std::uint32_t* cs = cell_start_.data();
+  const double* x = particles_.x.data();
+  const double* yy = particles_.y.data();
+  const double* zz = particles_.z.data();
+
+  UnitScratch& unit = units_[base];
+  unit.contacts = 0;
+  unit.overflow.clear();
+  if constexpr (Sample) unit.sample.contact_virial.setZero();
+
+  Segment segments[2 + 3 * kMaxSegmentsPerRow];
+  // Candidate pairs of the whole unit: (first[k], second[k]).
+  std::uint32_t pairs = 0;
+  auto ensure = [&scratch, &pairs](std::uint32_t cell_size, std::uint32_t gathered) {
+    const std::size_t needed = std::size_t{pairs} + std::size_t{cell_size} * gathered + kVectorSlack;
+    if (scratch.second.size() < needed) {
+      scratch.first.resize(2 * needed);
+      scratch.second.resize(2 * needed);
+    }
+    if (scratch.gathered_slot.size() < gathered + kVectorSlack) {
+      const std::size_t size = 2 * std::size_t{gathered} + kVectorSlack;
+      for (auto* v : {&scratch.gathered_x, &scratch.gathered_y, &scratch.gathered_z}) v->resize(size);
+      scratch.gathered_slot.resize(size);
+    }
+  };
+  auto gathered = [&scratch]() {
+    return Gathered{scratch.gathered_x.data(), scratch.gathered_y.data(), scratch.gathered_z.data(),
+                    scratch.gathered_slot.data()};
+  };
+  auto columns_above = [&](std::uint32_t cx, std::int64_t& first, std::int64_t& last) {
+    if (across) {
+      grid_.shifted_columns(cx, c_x, first, last);
+    } else {
+      first = static_cast<std::int64_t>(cx) - 1;
+      last = static_cast<std::int64_t>(cx) + 1;
+    }
+  };
+
+  // Particles of row A: the rest of their own cell, the next cell of row A,
+  // and rows B, C, D. The own cell is gathered first, so that particle i
+  // scans from just after itself.
+  for (std::uint32_t cx = 0; cx < n; ++cx) {
+    const std::uint32_t a = row_a * n + cx;
+    const std::uint32_t a_begin = cs[a], a_end = cs[a + 1];
+    if (a_begin == a_end) continue;
+    const auto col = static_cast<std::int64_t>(cx);
+    segments[0] = {a_begin, a_end, 0.0, 0.0, 0.0};
+    int count = 1;
+    count += grid_.append_row_segments(segments + count, row_a, col + 1, col + 1, 0.0, 0.0, 0.0, cs);
+    count += grid_.append_row_segments(segments + count, row_b, col - 1, col + 1, 0.0, b_y, 0.0, cs);
+    std::int64_t first = 0, last = 0;
+    columns_above(cx, first, last);
+    count += grid_.append_row_segments(segments + count, row_c, first, last, c_x, 0.0, c_z, cs);
+    count += grid_.append_row_segments(segments + count, row_d, first, last, c_x, b_y, c_z, cs);
+    ensure(a_end - a_begin, segment_slots(segments, count));
+    const Gathered g = gathered();
+    const std::uint32_t total = gather_segments(segments, count, x, yy, zz, g, 0);
+    for (std::uint32_t i = a_begin; i < a_end; ++i) {
+      pairs = scan_gathered(g, i - a_begin + 1, total, i, x[i], yy[i], zz[i], threshold, scratch.first.data(),
+                            scratch.second.data(), pairs);
+    }
+  }
+  // Particles of row B: row C (the B-C relation, direction (-1, +1) in (y, z)).
+  for (std::uint32_t cx = 0; cx < n; ++cx) {
+    const std::uint32_t b = row_b * n + cx;
+    const std::uint32_t b_begin = cs[b], b_end = cs[b + 1];
+    if (b_begin == b_end) continue;
+    std::int64_t first = 0, last = 0;
+    columns_above(cx, first, last);
+    const int count = grid_.append_row_segments(segments, row_c, first, last, c_x, -b_y, c_z, cs);
+    if (count == 0) continue;
+    ensure(b_end - b_begin, segment_slots(segments, count));
+    const Gathered g = gathered();
+    const std::uint32_t total = gather_segments(segments, count, x, yy, zz, g, 0);
+    for (std::uint32_t i = b_begin; i < b_end; ++i) {
+      pairs = scan_gathered(g, 0, total, i, x[i], yy[i], zz[i], threshold, scratch.first.data(),
+                            scratch.second.data(), pairs);
+    }
+  }
+  evaluate_pairs<Model, Sample>(scratch.first.data(), scratch.second.data(), pairs, offset, unit, scratch);
+}
+
+void ColouredCellKernel::sample_block(std::size_t block) {
+  const std::size_t n = particles_.id.size();
+  const double half_kick = 0.5 * setup_.dt * (1.0 / setup_.mass);
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  StepSample& s = block_samples_[block];
+  reset_sample(s, setup_.profile_bins);
+  const Particles& p = particles_;
+  for (std::size_t k = block * kBlock, end = std::min(n, (block + 1) * kBlock); k < end; ++k) {
+    Vec3 x(p.x[k], p.y[k], p.z[k]);
+    Vec3 v = Vec3(p.vx[k], p.vy[k], p.vz[k]) + half_kick * Vec3(fx_[k], fy_[k], fz_[k]);
+    wrap_into_box(setup_.box, offset, x, v);  // no-op unless unwrapped since the last rebuild
+    add_particle_sample(s, setup_.box, setup_.mass, x, v);
+  }
+}
+
+// Entries that did not fit their rows in table current_ (valid with stamp_):
+// regrows both tables to fit and puts them in. Rare: capacity only grows.
+void ColouredCellKernel::grow_history(const std::vector<HistoryEntry>& overflow) {
+  PairHistoryTable& table = history_[current_];
+  const std::size_t n = table.rows();
+  std::vector<std::uint32_t> needed(n);
+  for (std::size_t r = 0; r < n; ++r) needed[r] = table.count(r, stamp_);
+  for (const HistoryEntry& e : overflow) ++needed[e.row];
+  const std::size_t capacity = *std::max_element(needed.begin(), needed.end()) + 2;
+  PairHistoryTable grown;
+  grown.reset(n, capacity);
+  for (std::size_t r = 0; r < n; ++r) {
+    for (std::uint32_t e = 0, count = table.count(r, stamp_); e < count; ++e) {
+      grown.append(r, table.partner(r, e), table.force(r, e), stamp_);
+    }
+  }
+  for (const HistoryEntry& e : overflow) grown.append(e.row, e.partner, e.force, stamp_);
+  table = std::move(grown);
+  history_[1 - current_].reset(n, capacity);
+}
+
+template <ContactModel Model, bool Sample>
+StepSample ColouredCellKernel::step_with() {
+  const int threads = setup_.threads;
+  const double offset = setup_.box.offset(step_ + 1, setup_.dt);
+  const double half_skin = 0.5 * setup_.skin;
+  const auto& colours = grid_.colours();
+  const std::size_t blocks = block_samples_.size();
+  if (stamp_ >= kLastStamp) {
+    history_[current_].restamp(stamp_, 1);
+    history_[1 - current_].clear_stamps();
+    stamp_ = 1;
+  }
+
+#pragma omp parallel num_threads(threads)
+  {
+    const int thread = omp_get_thread_num();
+    ThreadScratch& scratch = threads_[static_cast<std::size_t>(thread)];
+    scratch.max_displacement_squared = kick_drift(range_begin(thread, threads), range_begin(thread + 1, threads));
+#pragma omp barrier
+#pragma omp single
+    {
+      double max_squared = 0.0;
+      for (const ThreadScratch& t : threads_) max_squared = std::max(max_squared, t.max_displacement_squared);
+      ++step_;
+      ++counters_.steps;
+      // Within skin / 2 of the build positions, every pair now within r0 was
+      // within r0 + skin then, in neighbouring cells.
+      stale_ = !(setup_.skin > 0.0) || max_squared >= half_skin * half_skin;
+    }
+    if (stale_) rebuild(thread, threads, offset);
+    for (const std::vector<std::uint32_t>& rows : colours) {
+      const auto count = static_cast<std::ptrdiff_t>(rows.size());
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t k = 0; k < count; ++k) process_unit<Model, Sample>(rows[k], offset, scratch);
+    }
+    if constexpr (Sample) {
+      const auto count = static_cast<std::ptrdiff_t>(blocks);
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t b = 0; b < count; ++b) sample_block(static_cast<std::size_t>(b));
+    }
+  }
+  current_ = 1 - current_;
+  ++stamp_;
+  {
+    std::vector<HistoryEntry> overflow;  // in unit processing order
+    for (const auto& rows : colours) {
+      for (const std::uint32_t base : rows) {
+        overflow.insert(overflow.end(), units_[base].overflow.begin(), units_[base].overflow.end());
+      }
+    }
+    if (!overflow.empty()) grow_history(overflow);
+  }
+
+  StepSample result;
+  std::uint64_t contacts = 0;
+  for (const UnitScratch& u : units_) contacts += u.contacts;
+  counters_.contact_updates += contacts;
+  if constexpr (Sample) {
+    reset_sample(result, setup_.profile_bins);
+    for (const UnitScratch& u : units_) result.contact_virial += u.sample.contact_virial;
+    for (const StepSample& s : block_samples_) {
+      result.kinetic += s.kinetic;
+      for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
+        result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
+        result.profile_count[b] += s.profile_count[b];
+      }
+    }
+  }
+  result.contacts = contacts;
+  return result;
+}
+
+StepSample ColouredCellKernel::step(bool sample) {
+  if (setup_.model == ContactModel::series) {
+    return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();
+  }
+  return sample ? step_with<ContactModel::parallel, true>() : step_with<ContactModel::parallel, false>();
+}
+
+}  // namespace shearbench

@@ -1,0 +1,185 @@
+#pragma once
+// The `cells-coloured` kernel: cell lists traversed by OpenMP threads in
+// colours, so that no two threads ever write the same particle at once, with no
+// atomics and no per-thread force copies. Units: physics/units.hpp.
+//
+// Cells and rebuilds. Cells at least r0 + skin wide (coloured_grid.hpp). The
+// particles are re-sorted into cell order (x fastest, then y, then z) at every
+// rebuild and stay in their cells in between: a rebuild comes when a particle
+// has moved by skin / 2 in the lab frame since the last one, so a pair within
+// r0 now was within r0 + skin then, in neighbouring cells. Between rebuilds
+// positions are not wrapped into the box (a z crossing would move a particle
+// out of its cell); minimum_image and image_relative_velocity are exact for any
+// image, and save() and sampling wrap copies. With skin 0 the cells are rebuilt
+// every step and positions are wrapped every step, as the oracle does.
+//
+// Work units and colouring (AutoPas LCC08, with x collapsed into rows). A base
+// row (y, z) owns the 2 x 2 block of rows A = (y, z), B = (y + 1, z),
+// C = (y, z + 1), D = (y + 1, z + 1) (mod n) and handles every pair between
+// particles of its block whose rows are related by A-A (with, along x, the cell
+// itself and the next cell), A-B, A-C, A-D or B-C. Those five relations are the
+// half stencil of the row lattice in (y, z): each pair of neighbouring rows,
+// with the image that the pair sees, belongs to exactly one base. A base writes
+// forces and history only of particles in its block. Bases are coloured by the
+// parity of y and of z (coloured_grid.hpp), so two bases of one colour own
+// disjoint blocks and run concurrently without a race; colours run one after
+// another with a barrier in between. Odd n: the last row and the last layer,
+// whose blocks wrap onto index 0, get a colour of their own (9 colours instead
+// of 4). Tiny grids (n = 2, 3) need no special path: each colour then holds
+// one base per layer or a single base, which is correct, only less parallel.
+//
+// Lees-Edwards. The image of the layer above is shifted along x, the direction
+// of the rows. A unit owns whole rows, so the shifted stencil (3 or 4 x cells
+// at a fractional offset, computed from the shifted interval) never reaches
+// outside its block, and x needs no colouring. Every candidate pair carries the
+// exact image shift of its cell pair; candidates within r0 are then evaluated
+// with the shared minimum_image, as in the oracle, so the per-pair geometry,
+// approach and contact force are bitwise the oracle's (for either orientation:
+// every step is exact under negation).
+//
+// Scheduling. The bases of a colour are split into contiguous halves
+// (schedule(static)), so that the two threads work on rows far apart. Handed
+// out one by one (dynamic), neighbouring bases ran on different cores at the
+// same time and the force cache lines at their block boundaries ping-ponged:
+// 1.55x instead of 1.98x on two cores (N = 10976, phi = 0.6).
+//
+// Determinism. Colours run in a fixed order, bases of a colour write disjoint
+// particles, and a base processes its pairs in a fixed order; a particle gets
+// contributions from at most one base per colour. So every particle's force is
+// summed in the same order for any thread count and any schedule, and results
+// are bitwise identical for 1 and 2 threads. Sampled sums are accumulated per
+// base (contact virial) and per block of 256 slots (kinetic, profile) and added
+// in index order.
+//
+// History (pair_history.hpp): the f of each contact lives in the row of the
+// pair's lower storage slot, keyed by the higher slot, in one of two tables
+// (last step's, read; this step's, written). A re-sort moves every entry to
+// the row of the pair's lower new slot (each thread writes the rows of its own
+// slot range). The row is one of the pair's two particles, both in the block
+// of the base that handles the pair, so history writes are race-free too.
+//
+// Traversal of a unit. For each cell of rows A and B the candidate cells'
+// positions are gathered once, with their image shifts applied, into one
+// contiguous array; each particle scans it with AVX-512 (scalar otherwise) and
+// keeps the pairs within r0 (plus a rounding margin) without branching. The
+// pairs of the whole unit are then evaluated in one batch (evaluate_pairs).
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include <shearbench/kernels/kernel.hpp>
+
+#include "cells_coloured/coloured_grid.hpp"
+#include "cells_coloured/pair_history.hpp"
+
+namespace shearbench {
+
+class ColouredCellKernel {
+ public:
+  static constexpr std::string_view name = "cells-coloured";
+  static constexpr std::string_view description =
+      "cell lists sorted by cell, rows of cells coloured in (y, z) parity with the Lees-Edwards shift inside "
+      "each unit, no atomics, per-slot pair history (bitwise identical for 1 and 2 threads)";
+  static constexpr int max_threads = 2;
+
+  explicit ColouredCellKernel(const KernelSetup& setup);
+
+  void load(const SystemState& state);
+  void save(SystemState& state) const;
+  StepSample step(bool sample);
+  [[nodiscard]] KernelCounters counters() const { return counters_; }
+
+ private:
+  struct Particles {
+    std::vector<double> x, y, z;     // position [a], unwrapped since the last rebuild
+    std::vector<double> vx, vy, vz;  // velocity at step - 1/2, consistent with the position's image
+    std::vector<std::uint32_t> id;   // index in SystemState
+    void resize(std::size_t n);
+  };
+
+  // What one base accumulates, padded so that two bases never share a line.
+  struct alignas(64) UnitScratch {
+    std::uint64_t contacts = 0;
+    StepSample sample;  // contact virial only
+    std::vector<cells_coloured::HistoryEntry> overflow;
+  };
+
+  // A candidate pair's minimum-image separation x_j - x_i and the relative
+  // velocity of that image.
+  struct PairGeometry {
+    Vec3 separation;
+    Vec3 relative_velocity;
+  };
+
+  struct alignas(64) ThreadScratch {
+    std::vector<PairGeometry> geometry;
+    std::vector<std::uint32_t> first, second;  // candidate pairs of the unit being processed
+    std::vector<double> gathered_x, gathered_y, gathered_z;  // candidates of one cell, shifted
+    std::vector<std::uint32_t> gathered_slot;
+    std::vector<std::uint32_t> cell_counts;
+    std::vector<cells_coloured::HistoryEntry> overflow;  // of the history re-keying
+    double max_displacement_squared = 0.0;
+  };
+
+  static constexpr std::size_t kBlock = 256;  // slots per sampling block
+
+  template <ContactModel Model, bool Sample>
+  StepSample step_with();
+  double kick_drift(std::size_t first, std::size_t last);
+  void rebuild(int thread, int threads, double offset);
+  template <ContactModel Model, bool Sample>
+  void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
+  template <ContactModel Model, bool Sample>
+  void evaluate_pairs(const std::uint32_t* first, const std::uint32_t* second, std::uint32_t count, double offset,
+                      UnitScratch& unit, ThreadScratch& scratch);
+  void sample_block(std::size_t block);
+  void grow_history(const std::vector<cells_coloured::HistoryEntry>& overflow);
+  [[nodiscard]] std::uint32_t next_stamp();
+
+  [[nodiscard]] std::size_t range_begin(int thread, int threads) const noexcept {
+    return particles_.id.size() * static_cast<std::size_t>(thread) / static_cast<std::size_t>(threads);
+  }
+
+  template <ContactModel Model>
+  [[nodiscard]] const ContactUpdate<Model>& contact_update() const noexcept {
+    if constexpr (Model == ContactModel::series) {
+      return series_update_;
+    } else {
+      return parallel_update_;
+    }
+  }
+
+  KernelSetup setup_;
+  ContactUpdate<ContactModel::series> series_update_;
+  ContactUpdate<ContactModel::parallel> parallel_update_;
+  cells_coloured::ColouredGrid grid_;
+  std::uint64_t step_ = 0;
+
+  Particles particles_;  // storage (cell) order
+  Particles sorted_;     // re-sort target
+  std::vector<double> fx_, fy_, fz_;  // net contact force at step
+  std::vector<double> build_x_, build_y_, build_z_;  // positions at the last rebuild
+  std::vector<std::uint32_t> cell_start_;  // slots of cell c: [cell_start_[c], cell_start_[c + 1])
+
+  // Re-sort scratch.
+  std::vector<std::uint32_t> cell_of_;
+  std::vector<std::uint32_t> source_slot_;  // new slot -> old slot
+  std::vector<std::uint32_t> new_slot_;     // old slot -> new slot
+
+  cells_coloured::PairHistoryTable history_[2];
+  int current_ = 0;             // the table written last (read by the next step)
+  std::uint32_t stamp_ = 1;     // stamp of table current_
+
+  std::vector<UnitScratch> units_;
+  std::vector<ThreadScratch> threads_;
+  std::vector<StepSample> block_samples_;
+  bool stale_ = false;
+
+  KernelCounters counters_;
+};
+
+static_assert(ContactKernel<ColouredCellKernel>);
+
+}  // namespace shearbench

@@ -1,0 +1,132 @@
+// The `soa` kernel's pair loop. Built with -fno-math-errno (kernels/CMakeLists.txt):
+// with errno semantics a sqrt must keep its scalar call for negative arguments
+// and the loops below would not vectorise; the vector sqrt is the same
+// correctly rounded IEEE operation. std::fmin is written as a select for the
+// same reason (the values are never NaN there).
+
+#include "soa/soa_kernel.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace shearbench {
+namespace soa {
+
+template <ContactModel Model, bool Sample>
+std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
+                                            std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
+  const std::uint32_t n = end - begin;
+  const std::uint32_t* __restrict row = list.row + begin;
+  const std::uint32_t* __restrict partner = list.partner + begin;
+  double* __restrict history = list.history + begin;
+  const double* __restrict x = p.x;
+  const double* __restrict y = p.y;
+  const double* __restrict z = p.z;
+  double* __restrict dx = s.dx.data();
+  double* __restrict dy = s.dy.data();
+  double* __restrict dz = s.dz.data();
+  double* __restrict r_squared = s.r_squared.data();
+  double* __restrict image_z = s.image_z.data();
+  const double side = k.side, inverse_side = k.inverse_side, offset = k.offset;
+
+  // 1. Every entry: minimum_image (lees_edwards.hpp), component by component.
+  // ivdep: the scratch arrays written here are not the particle arrays gathered
+  // from (GCC cannot tell a gather's target apart from the stores).
+#pragma GCC ivdep
+  for (std::uint32_t q = 0; q < n; ++q) {
+    const std::uint32_t i = row[q], j = partner[q];
+    double sx = x[j] - x[i], sy = y[j] - y[i], sz = z[j] - z[i];
+    const double kz = std::nearbyint(sz * inverse_side);
+    sz -= kz * side;
+    sx -= kz * offset;
+    sx -= std::nearbyint(sx * inverse_side) * side;
+    sy -= std::nearbyint(sy * inverse_side) * side;
+    dx[q] = sx;
+    dy[q] = sy;
+    dz[q] = sz;
+    r_squared[q] = sx * sx + sy * sy + sz * sz;
+    image_z[q] = kz;
+  }
+
+  // 2. The entries that may be in contact, in order. The count advances without
+  // a branch: the in/out test is unpredictable.
+  const double bound = k.contact_squared_bound;
+  std::uint32_t* __restrict kept = s.kept.data();
+  std::uint32_t count = 0;
+  for (std::uint32_t q = 0; q < n; ++q) {
+    kept[count] = q;
+    count += r_squared[q] < bound ? 1u : 0u;
+  }
+  constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
+  for (std::uint32_t q = 0; q < n; ++q) history[q] = r_squared[q] < bound ? history[q] : kNotInContact;
+
+  // 3. The kept entries: image_relative_velocity, approach_increment and the
+  // contact law (contact_law.hpp), component by component.
+  const double* __restrict vx = p.vx;
+  const double* __restrict vy = p.vy;
+  const double* __restrict vz = p.vz;
+  double* __restrict fx = s.pair_force_x.data();
+  double* __restrict fy = s.pair_force_y.data();
+  double* __restrict fz = s.pair_force_z.data();
+  double* __restrict separation_x = s.separation_x.data();
+  double* __restrict separation_y = s.separation_y.data();
+  double* __restrict separation_z = s.separation_z.data();
+  std::uint32_t* __restrict kept_row = s.row.data();
+  std::uint32_t* __restrict kept_partner = s.partner.data();
+  std::uint32_t contacts = 0;
+  const double image_velocity = k.image_velocity, dt = k.dt, r0 = k.contact_distance;
+  const double decay = k.decay, gain = k.gain, stiffness = k.stiffness, damping = k.damping_per_step;
+#pragma GCC ivdep
+  for (std::uint32_t m = 0; m < count; ++m) {
+    const std::uint32_t q = kept[m];
+    const std::uint32_t i = row[q], j = partner[q];
+    kept_row[m] = i;
+    kept_partner[m] = j;
+    const double sx = dx[q], sy = dy[q], sz = dz[q];
+    const double r = std::sqrt(r_squared[q]);
+    const double wx = (vx[j] - vx[i]) - image_z[q] * image_velocity;
+    const double wy = vy[j] - vy[i];
+    const double wz = vz[j] - vz[i];
+    // drift = dv dt; r_old = |d - drift|; s = drift . (drift - 2 d) / (r_old + r)
+    const double ex = wx * dt, ey = wy * dt, ez = wz * dt;
+    const double ox = sx - ex, oy = sy - ey, oz = sz - ez;
+    const double r_old = std::sqrt(ox * ox + oy * oy + oz * oz);
+    const double approach = (ex * (ex - 2.0 * sx) + ey * (ey - 2.0 * sy) + ez * (ez - 2.0 * sz)) / (r_old + r);
+    const double overlap = r0 - r;
+    double force;
+    if constexpr (Model == ContactModel::series) {
+      const double previous = history[q];
+      const bool new_contact = std::isnan(previous);  // not in contact before
+      const double counted = new_contact ? (approach < overlap ? approach : overlap) : approach;
+      force = (new_contact ? 0.0 : previous) * decay + gain * counted;
+    } else {
+      force = stiffness * overlap + damping * approach;
+    }
+    const bool in_contact = r < r0;  // else r^2 was within rounding of r0^2
+    contacts += in_contact ? 1u : 0u;
+    history[q] = in_contact ? force : kNotInContact;
+    const double force_over_distance = in_contact ? force / r : 0.0;
+    fx[m] = force_over_distance * sx;
+    fy[m] = force_over_distance * sy;
+    fz[m] = force_over_distance * sz;
+    if constexpr (Sample) {
+      separation_x[m] = sx;
+      separation_y[m] = sy;
+      separation_z[m] = sz;
+    }
+  }
+  s.contacts = contacts;
+  return count;
+}
+
+}  // namespace soa
+
+SoaKernel::SoaKernel(const KernelSetup& setup) : engine_(setup, name, max_threads) {}
+void SoaKernel::load(const SystemState& state) { engine_.load(state); }
+void SoaKernel::save(SystemState& state) const { engine_.save(state); }
+StepSample SoaKernel::step(bool sample) { return engine_.step(sample); }
+void SoaKernel::evaluate_forces() { engine_.evaluate_forces(); }
+KernelCounters SoaKernel::counters() const { return engine_.counters(); }
+
+}  // namespace shearbench

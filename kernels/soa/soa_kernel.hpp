@@ -1,0 +1,64 @@
+#pragma once
+// The `soa` kernel: struct-of-arrays particles and a flat Verlet half list
+// (soa/soa_system.hpp), with a pair loop written so that the compiler
+// vectorises it (g++ -O3 -march=native: AVX-512 gathers, vector sqrt and
+// division). Units: physics/units.hpp. Design notes: kernels/soa/README.md.
+//
+// Pair loop, per sweep of list entries (soa_kernel.cpp):
+//   1. every entry: gather both positions, Lees-Edwards minimum image, r^2
+//      (vectorised);
+//   2. list the entries with r^2 below r0^2 (+ rounding margin), branch-free
+//      (scalar), and mark the others' history "not in contact" (vectorised);
+//   3. the listed entries: gather velocities, approach increment, contact law
+//      with history, f n (vectorised, masked where r >= r0);
+//   4. net forces in the fixed order (scalar; SoaSystem::accumulate_sweep).
+// The arithmetic of each pair is the oracle's (minimum_image,
+// image_relative_velocity, approach_increment, ContactUpdate), operation for
+// operation, so contacts and forces match it to round-off in the net-force sums.
+
+#include <string_view>
+
+#include <shearbench/kernels/kernel.hpp>
+
+#include "soa/soa_engine.hpp"
+
+namespace shearbench {
+
+namespace soa {
+
+struct AutoVectorisedPairs {
+  template <ContactModel Model, bool Sample>
+  static std::uint32_t evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
+                                std::uint32_t begin, std::uint32_t end, SweepScratch& s);
+};
+
+}  // namespace soa
+
+class SoaKernel {
+ public:
+  static constexpr std::string_view name = "soa";
+  static constexpr std::string_view description =
+      "struct-of-arrays, flat cell-built Verlet half list with skin, history parallel to the list, "
+      "compiler-vectorised pair loop, OpenMP with deferred cross-range forces (bitwise identical for 1 and 2 "
+      "threads)";
+  static constexpr int max_threads = 2;
+
+  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
+  // negative skin, or a box not wider than 2 (r0 + skin).
+  explicit SoaKernel(const KernelSetup& setup);
+
+  // Defined in soa_kernel.cpp, so that the engine is compiled only there.
+  void load(const SystemState& state);
+  void save(SystemState& state) const;
+  StepSample step(bool sample);
+  void evaluate_forces();
+  [[nodiscard]] KernelCounters counters() const;
+
+ private:
+  soa::SoaEngine<soa::AutoVectorisedPairs> engine_;
+};
+
+static_assert(ContactKernel<SoaKernel>);
+static_assert(ForceOnlyKernel<SoaKernel>);
+
+}  // namespace shearbench

@@ -1,0 +1,591 @@
+#include "soa/soa_system.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <shearbench/physics/list_staleness.hpp>
+
+namespace shearbench::soa {
+namespace {
+
+const KernelSetup& checked(const KernelSetup& setup, std::string_view kernel_name, int max_threads) {
+  if (setup.threads < 1 || setup.threads > max_threads) {
+    throw std::invalid_argument("threads = " + std::to_string(setup.threads) + " is out of range for kernel '" +
+                                std::string(kernel_name) + "': it must be between 1 and " +
+                                std::to_string(max_threads));
+  }
+  if (!(setup.skin >= 0.0)) {
+    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
+  }
+  return setup;
+}
+
+void reset_sample(StepSample& s, std::size_t bins) {
+  s.contact_virial.setZero();
+  s.kinetic.setZero();
+  s.profile_velocity_sum.assign(bins, 0.0);
+  s.profile_count.assign(bins, 0.0);
+  s.contacts = 0;
+}
+
+constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+void SweepScratch::reserve(std::size_t entries) {
+  const std::size_t n = entries + kPadding;
+  if (dx.size() >= n) return;
+  for (AlignedVector<double>* a : {&pair_force_x, &pair_force_y, &pair_force_z, &separation_x, &separation_y,
+                                   &separation_z, &dx, &dy, &dz, &r_squared, &image_z}) {
+    a->assign(n, 0.0);
+  }
+  for (AlignedVector<std::uint32_t>* a : {&kept, &row, &partner}) a->assign(n, 0);
+}
+
+SoaSystem::SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
+    : setup_(checked(setup, kernel_name, std::min(max_threads, 2))),
+      cells_(setup.box, setup.law.contact_distance + setup.skin) {
+  const auto t = static_cast<std::size_t>(setup_.threads);
+  deferred_.resize(t * t);
+  sweep_scratch_.resize(t);
+  row_scratch_.resize(t);
+
+  // The stencils of the cells whose z neighbours are all inside the box do not
+  // depend on the Lees-Edwards offset: computed once. Those of the two layers
+  // at the z boundary are left empty here and computed at every rebuild.
+  const auto per_side = cells_.cells_per_side();
+  const std::uint32_t layer = per_side[0] * per_side[1];
+  const std::uint32_t cell_count = cells_.cell_count();
+  stencil_start_.assign(cell_count + 1, 0);
+  std::vector<std::uint32_t> cells;
+  std::vector<CellRun> runs;
+  for (std::uint32_t c = 0; c < cell_count; ++c) {
+    const std::uint32_t z = c / layer;
+    if (z > 0 && z + 1 < per_side[2]) {
+      cells_.candidate_cells(c, 0.0, cells);
+      merge_runs(cells, runs);
+      stencil_runs_.insert(stencil_runs_.end(), runs.begin(), runs.end());
+    }
+    stencil_start_[c + 1] = static_cast<std::uint32_t>(stencil_runs_.size());
+  }
+}
+
+void SoaSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
+  // Mostly in order already (z, y, x): typically 9 runs of 3 cells. Repeats
+  // (candidate_cells lists each cell once; kept out here all the same) would
+  // list a pair twice.
+  if (!std::is_sorted(cells.begin(), cells.end())) std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  runs.clear();
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    if (k > 0 && cells[k] == cells[k - 1] + 1) {
+      runs.back().second = cells[k] + 1;
+    } else {
+      runs.emplace_back(cells[k], cells[k] + 1);
+    }
+  }
+}
+
+void SoaSystem::split_by_particles() {
+  const std::size_t n = size();
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  const auto threads = static_cast<std::size_t>(setup_.threads);
+  for (std::size_t t = 0; t <= threads; ++t) split_[t] = std::min(blocks * t / threads * kBlock, n);
+  split_work_ = {};
+  thread_busy_seconds_ = {};
+}
+
+void SoaSystem::split_by_work() {
+  const std::size_t n = size();
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  auto work_below = [&](std::size_t block) {
+    const std::size_t p = std::min(block * kBlock, n);
+    return static_cast<double>(row_start_[p]) + static_cast<double>(p);
+  };
+  const double total = work_below(blocks);
+  if (setup_.threads != 2) return;  // one range: [0, n)
+  // Thread 0's share of the work: equal time at each thread's measured time per
+  // unit of work, within [0.35, 0.65] so that a disturbed measurement (another
+  // process on a core) cannot starve a thread.
+  double share = 0.5;
+  if (split_work_[0] > 0.0 && split_work_[1] > 0.0 && thread_busy_seconds_[0] > 0.0 &&
+      thread_busy_seconds_[1] > 0.0) {
+    const double cost0 = thread_busy_seconds_[0] / split_work_[0];
+    const double cost1 = thread_busy_seconds_[1] / split_work_[1];
+    share = std::clamp(cost1 / (cost0 + cost1), 0.35, 0.65);
+  }
+  const double target = share * total;
+  std::size_t block = 0;
+  while (block < blocks && work_below(block + 1) <= target) ++block;
+  // The nearer of the two block boundaries around the target.
+  if (block < blocks && work_below(block + 1) - target < target - work_below(block)) ++block;
+  split_ = {0, std::min(block * kBlock, n), n};
+  split_work_ = {work_below(block), total - work_below(block)};
+  thread_busy_seconds_ = {};
+}
+
+PairConstants SoaSystem::pair_constants(double offset) const {
+  PairConstants k;
+  k.side = setup_.box.side;
+  k.inverse_side = 1.0 / setup_.box.side;
+  k.offset = offset;
+  k.image_velocity = setup_.box.image_velocity();
+  k.dt = setup_.dt;
+  k.contact_distance = setup_.law.contact_distance;
+  k.contact_squared_bound = k.contact_distance * k.contact_distance * (1.0 + 1e-12);
+  k.contact_squared_sure = k.contact_distance * k.contact_distance * (1.0 - 1e-12);
+  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt);
+  k.decay = series.decay;
+  k.gain = series.gain;
+  const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);
+  k.stiffness = parallel.stiffness;
+  k.damping_per_step = parallel.damping_per_step;
+  return k;
+}
+
+void SoaSystem::load(const SystemState& state) {
+  const std::size_t n = state.size();
+  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
+  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
+  for (const ContactRecord& c : state.contacts) {
+    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
+  }
+  step_ = state.step;
+  for (AlignedVector<double>* a :
+       {&x_, &y_, &z_, &vx_, &vy_, &vz_, &fx_, &fy_, &fz_, &dx_, &dy_, &dz_, &build_height_}) {
+    a->assign(n, 0.0);
+  }
+  id_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    x_[k] = state.position[k].x();
+    y_[k] = state.position[k].y();
+    z_[k] = state.position[k].z();
+    vx_[k] = state.velocity[k].x();
+    vy_[k] = state.velocity[k].y();
+    vz_[k] = state.velocity[k].z();
+    id_[k] = static_cast<std::uint32_t>(k);
+  }
+  block_samples_.resize((n + kBlock - 1) / kBlock);
+  split_by_particles();
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  rebuild_serially(offset, state.contacts, step_);
+
+  // The net force at the loaded time, summed over the given contacts in their
+  // order, as the oracle does, so that the first kick is bitwise the oracle's.
+  std::vector<std::uint32_t> storage_of(n);
+  for (std::size_t k = 0; k < n; ++k) storage_of[id_[k]] = static_cast<std::uint32_t>(k);
+  std::vector<Vec3> force(n, Vec3::Zero());
+  for (const ContactRecord& c : state.contacts) {
+    const std::uint32_t i = storage_of[c.i], j = storage_of[c.j];
+    const Separation sep = minimum_image(setup_.box, offset, Vec3(x_[j], y_[j], z_[j]) - Vec3(x_[i], y_[i], z_[i]));
+    const Vec3 normal = sep.vector.normalized();
+    force[i] -= c.force * normal;
+    force[j] += c.force * normal;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    fx_[k] = force[k].x();
+    fy_[k] = force[k].y();
+    fz_[k] = force[k].z();
+  }
+}
+
+void SoaSystem::collect_contacts(std::vector<ContactRecord>& out) const {
+  out.clear();  // keeps its capacity between rebuilds
+  const std::size_t entries = history_.size();
+  for (std::size_t e = 0; e < entries; ++e) {
+    const double f = history_[e];
+    if (std::isnan(f)) continue;
+    const std::uint32_t a = id_[entry_row_[e]], b = id_[partner_[e]];
+    out.push_back({std::min(a, b), std::max(a, b), f});
+  }
+}
+
+std::vector<ContactRecord> SoaSystem::current_contacts(bool sorted) const {
+  std::vector<ContactRecord> contacts;
+  collect_contacts(contacts);
+  if (sorted) std::sort(contacts.begin(), contacts.end());
+  return contacts;
+}
+
+const std::vector<ContactRecord>& SoaSystem::contacts_for_rebuild() {
+  collect_contacts(rebuild_contacts_);
+  return rebuild_contacts_;
+}
+
+void SoaSystem::save(SystemState& state) const {
+  const std::size_t n = size();
+  state.step = step_;
+  state.position.resize(n);
+  state.velocity.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    state.position[id_[k]] = Vec3(x_[k], y_[k], z_[k]);
+    state.velocity[id_[k]] = Vec3(vx_[k], vy_[k], vz_[k]);
+  }
+  state.contacts = current_contacts(true);
+}
+
+void SoaSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
+  const std::size_t n = size();
+  const std::uint32_t cell_count = cells_.cell_count();
+  cell_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cells_.cell_of(Vec3(x_[k], y_[k], z_[k]));
+  cell_start_.assign(cell_count + 1, 0);
+  for (std::uint32_t c : cell_of_) ++cell_start_[c + 1];
+  for (std::uint32_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
+  // Stable counting sort by cell: storage order becomes cell order, so the
+  // members of a cell are one contiguous, ascending storage range.
+  order_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) order_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  sorted_.resize(n);
+  for (AlignedVector<double>* a : {&x_, &y_, &z_, &vx_, &vy_, &vz_}) {
+    for (std::size_t k = 0; k < n; ++k) sorted_[k] = (*a)[order_[k]];
+    a->swap(sorted_);
+  }
+  sorted_id_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) sorted_id_[k] = id_[order_[k]];
+  id_.swap(sorted_id_);
+  for (std::uint32_t c = 0; c < cell_count; ++c) {
+    std::fill(cell_of_.begin() + cell_start_[c], cell_of_.begin() + cell_start_[c + 1], c);
+  }
+  // The net forces are consumed by the kick before any rebuild and recomputed
+  // after it; they need no re-ordering.
+
+  old_contacts_.assign(n, history);
+}
+
+void SoaSystem::build_rows(int thread, double offset) {
+  RowScratch& scratch = row_scratch_[static_cast<std::size_t>(thread)];
+  const std::size_t first = range_begin(thread), last = range_end(thread);
+  scratch.partner.clear();
+  scratch.history.clear();
+  scratch.row_length.assign(last - first, 0);
+  const double cutoff = setup_.law.contact_distance + setup_.skin;
+  const double cutoff_squared = cutoff * cutoff;
+  const double side = setup_.box.side, inverse_side = 1.0 / side;
+  // The members of a cell's candidate cells, copied once per cell into
+  // contiguous arrays in ascending storage order (cells are contiguous storage
+  // ranges after the sort), so that the distances to them are one vector loop
+  // per particle, over the candidates above it only.
+  std::uint32_t candidates_of = cells_.cell_count();  // none yet
+  std::size_t candidates = 0;
+  for (std::size_t i = first; i < last; ++i) {
+    if (cell_of_[i] != candidates_of) {
+      candidates_of = cell_of_[i];
+      // Runs of consecutive candidate cells: one storage range each.
+      const CellRun* runs_begin;
+      const CellRun* runs_end;
+      if (stencil_start_[candidates_of] < stencil_start_[candidates_of + 1]) {
+        runs_begin = stencil_runs_.data() + stencil_start_[candidates_of];
+        runs_end = stencil_runs_.data() + stencil_start_[candidates_of + 1];
+      } else {
+        // A layer next to a Lees-Edwards boundary: its stencil moves with the offset.
+        cells_.candidate_cells(candidates_of, offset, scratch.candidates);
+        merge_runs(scratch.candidates, scratch.runs);
+        runs_begin = scratch.runs.data();
+        runs_end = runs_begin + scratch.runs.size();
+      }
+      scratch.ranges.clear();
+      candidates = 0;
+      for (const CellRun* r = runs_begin; r != runs_end; ++r) {
+        scratch.ranges.emplace_back(cell_start_[r->first], cell_start_[r->second]);
+        candidates += cell_start_[r->second] - cell_start_[r->first];
+      }
+      if (scratch.index.size() < candidates) {
+        scratch.index.resize(candidates);
+        scratch.found.resize(candidates);
+        for (AlignedVector<double>* a : {&scratch.x, &scratch.y, &scratch.z, &scratch.r_squared}) a->resize(candidates);
+      }
+      std::size_t at = 0;
+      for (const auto& [begin, end] : scratch.ranges) {
+        for (std::uint32_t j = begin; j < end; ++j, ++at) {
+          scratch.index[at] = j;
+          scratch.x[at] = x_[j];
+          scratch.y[at] = y_[j];
+          scratch.z[at] = z_[j];
+        }
+      }
+    }
+    const auto above = static_cast<std::size_t>(
+        std::upper_bound(scratch.index.begin(), scratch.index.begin() + static_cast<std::ptrdiff_t>(candidates),
+                         static_cast<std::uint32_t>(i)) -
+        scratch.index.begin());
+    const double xi = x_[i], yi = y_[i], zi = z_[i];
+    const double* __restrict cx = scratch.x.data();
+    const double* __restrict cy = scratch.y.data();
+    const double* __restrict cz = scratch.z.data();
+    double* __restrict r_squared = scratch.r_squared.data();
+#pragma GCC ivdep
+    for (std::size_t m = above; m < candidates; ++m) {
+      // minimum_image, component by component (the same operations).
+      double ddx = cx[m] - xi, ddy = cy[m] - yi, ddz = cz[m] - zi;
+      const double kz = std::nearbyint(ddz * inverse_side);
+      ddz -= kz * side;
+      ddx -= kz * offset;
+      ddx -= std::nearbyint(ddx * inverse_side) * side;
+      ddy -= std::nearbyint(ddy * inverse_side) * side;
+      r_squared[m] = ddx * ddx + ddy * ddy + ddz * ddz;
+    }
+    std::uint32_t found = 0;
+    for (std::size_t m = above; m < candidates; ++m) {
+      scratch.found[found] = scratch.index[m];
+      found += r_squared[m] < cutoff_squared ? 1u : 0u;
+    }
+    const std::uint32_t id_i = id_[i];
+    for (std::uint32_t m = 0; m < found; ++m) {
+      const std::uint32_t j = scratch.found[m];
+      const std::uint32_t id_j = id_[j];
+      const double* force = old_contacts_.find(std::min(id_i, id_j), std::max(id_i, id_j));
+      scratch.partner.push_back(j);
+      scratch.history.push_back(force ? *force : kNotInContact);
+    }
+    scratch.row_length[i - first] = found;
+  }
+}
+
+void SoaSystem::finish_rebuild(std::uint64_t step) {
+  const std::size_t n = size();
+  row_start_.resize(n + 1);
+  row_start_[0] = 0;
+  std::size_t entries = 0;
+  for (const RowScratch& s : row_scratch_) entries += s.partner.size();
+  partner_.resize(entries);
+  history_.resize(entries);
+  entry_row_.resize(entries);
+  std::size_t at = 0;
+  for (int t = 0; t < setup_.threads; ++t) {
+    const RowScratch& s = row_scratch_[static_cast<std::size_t>(t)];
+    std::copy(s.partner.begin(), s.partner.end(), partner_.begin() + static_cast<std::ptrdiff_t>(at));
+    std::copy(s.history.begin(), s.history.end(), history_.begin() + static_cast<std::ptrdiff_t>(at));
+    at += s.partner.size();
+    const std::size_t first = range_begin(t);
+    for (std::size_t r = 0; r < s.row_length.size(); ++r) {
+      const std::size_t i = first + r;
+      row_start_[i + 1] = row_start_[i] + s.row_length[r];
+      std::fill(entry_row_.begin() + row_start_[i], entry_row_.begin() + row_start_[i + 1],
+                static_cast<std::uint32_t>(i));
+    }
+  }
+  // The rows were built in the old ranges; the new list may balance otherwise.
+  split_by_work();
+  // Pair-loop scratch for the widest sweep of rows.
+  std::size_t widest = 0;
+  for (std::size_t begin = 0; begin < n; begin += kSweep) {
+    const std::size_t end = std::min(n, begin + kSweep);
+    widest = std::max<std::size_t>(widest, row_start_[end] - row_start_[begin]);
+  }
+  for (SweepScratch& s : sweep_scratch_) s.reserve(widest);
+  std::fill(dx_.begin(), dx_.end(), 0.0);
+  std::fill(dy_.begin(), dy_.end(), 0.0);
+  std::fill(dz_.begin(), dz_.end(), 0.0);
+  std::copy(z_.begin(), z_.end(), build_height_.begin());
+  build_step_ = step;
+  ++counters_.rebuilds;
+}
+
+void SoaSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
+  begin_rebuild(history);
+  for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
+  finish_rebuild(step);
+}
+
+bool SoaSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
+  if (setup_.skin <= 0.0) return true;
+  // sqrt is monotonic and correctly rounded: this is the largest |D| exactly.
+  const double max_displacement = std::sqrt(max_displacement_squared);
+  const double elapsed = static_cast<double>(step - build_step_) * setup_.dt;
+  return neighbour_list_may_be_stale(max_displacement, elapsed, setup_.box.shear_rate, setup_.law.contact_distance,
+                                     setup_.skin);
+}
+
+double SoaSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
+  const double dt = setup_.dt;
+  const double kick = dt * (1.0 / setup_.mass);
+  const double shear_rate = setup_.box.shear_rate;
+  const double side = setup_.box.side;
+  double* __restrict x = x_.data();
+  double* __restrict y = y_.data();
+  double* __restrict z = z_.data();
+  double* __restrict vx = vx_.data();
+  double* __restrict vy = vy_.data();
+  double* __restrict vz = vz_.data();
+  const double* __restrict fx = fx_.data();
+  const double* __restrict fy = fy_.data();
+  const double* __restrict fz = fz_.data();
+  double* __restrict dx = dx_.data();
+  double* __restrict dy = dy_.data();
+  double* __restrict dz = dz_.data();
+  const double* __restrict height = build_height_.data();
+  // The largest squared displacement as the largest bit pattern: for doubles
+  // >= +0 the order of the patterns is the order of the values, and an integer
+  // max reduction vectorises where a floating-point one (without
+  // -ffinite-math-only) does not.
+  std::uint64_t max_bits = 0;
+  // In chunks, so that the scalar wrap check runs only over the few chunks in
+  // which a particle has left the box.
+  constexpr std::size_t kChunk = 128;
+  for (std::size_t chunk = first; chunk < last; chunk += kChunk) {
+    const std::size_t chunk_end = std::min(last, chunk + kChunk);
+    std::uint32_t outside = 0;
+    // ivdep: the arrays are distinct (GCC does not trust local restrict pointers).
+#pragma GCC ivdep
+    for (std::size_t i = chunk; i < chunk_end; ++i) {
+      // The oracle's operations, component by component.
+      vx[i] += kick * fx[i];
+      vy[i] += kick * fy[i];
+      vz[i] += kick * fz[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      // Non-affine velocity: v minus the mean flow at the build height.
+      dx[i] += dt * (vx[i] - shear_rate * height[i]);
+      dy[i] += dt * vy[i];
+      dz[i] += dt * vz[i];
+      const double squared = dx[i] * dx[i] + dy[i] * dy[i] + dz[i] * dz[i];
+      const std::uint64_t bits = std::bit_cast<std::uint64_t>(squared);
+      max_bits = bits > max_bits ? bits : max_bits;
+      // & rather than &&: no branches in the vector loop.
+      const bool inside = (x[i] >= 0.0) & (x[i] < side) & (y[i] >= 0.0) & (y[i] < side) & (z[i] >= 0.0) & (z[i] < side);
+      outside |= inside ? 0u : 1u;
+    }
+    if (outside == 0) continue;
+    for (std::size_t i = chunk; i < chunk_end; ++i) {
+      // Inside the box wrap_into_box changes nothing; skip it there.
+      if (x[i] >= 0.0 && x[i] < side && y[i] >= 0.0 && y[i] < side && z[i] >= 0.0 && z[i] < side) continue;
+      Vec3 position(x[i], y[i], z[i]), velocity(vx[i], vy[i], vz[i]);
+      const int crossings = wrap_into_box(setup_.box, offset, position, velocity);
+      x[i] = position.x();
+      y[i] = position.y();
+      z[i] = position.z();
+      vx[i] = velocity.x();
+      vy[i] = velocity.y();
+      vz[i] = velocity.z();
+      // The velocity jumped by the image velocity; move the affine reference with it.
+      build_height_[i] -= crossings * side;
+    }
+  }
+  return std::bit_cast<double>(max_bits);
+}
+
+void SoaSystem::clear_deferred(int thread) {
+  const auto threads = static_cast<std::size_t>(setup_.threads);
+  for (std::size_t owner = static_cast<std::size_t>(thread) + 1; owner < threads; ++owner) {
+    deferred_[static_cast<std::size_t>(thread) * threads + owner].clear();
+  }
+}
+
+template <bool Sample>
+std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
+                                          const SweepScratch& scratch, std::uint32_t kept) {
+  const std::size_t last = range_end(thread);
+  const auto threads = static_cast<std::size_t>(setup_.threads);
+  const std::uint32_t* const row = scratch.row.data();
+  const std::uint32_t* const partner = scratch.partner.data();
+  const double* const pair_x = scratch.pair_force_x.data();
+  const double* const pair_y = scratch.pair_force_y.data();
+  const double* const pair_z = scratch.pair_force_z.data();
+  double* const fx = fx_.data();
+  double* const fy = fy_.data();
+  double* const fz = fz_.data();
+  // Kept entries from the last down: a particle gets its own pairs (partners
+  // descending), then those of the rows below it, from the nearest down. A
+  // kept pair that is not in contact adds an exact zero; rows without kept
+  // pairs stay zero.
+  std::fill(fx + sweep_begin, fx + sweep_end, 0.0);
+  std::fill(fy + sweep_begin, fy + sweep_end, 0.0);
+  std::fill(fz + sweep_begin, fz + sweep_end, 0.0);
+  // A row's own sum runs in registers and is stored after every entry, never
+  // loaded back: no other row writes the row's particle before its own entries
+  // are done (partners lie above their rows), so f_i = ((0 - p1) - p2) ... as
+  // if summed in memory.
+  std::uint32_t current = std::numeric_limits<std::uint32_t>::max();
+  double sum_x = 0.0, sum_y = 0.0, sum_z = 0.0;
+  for (std::uint32_t k = kept; k-- > 0;) {
+    const std::uint32_t i = row[k], j = partner[k];
+    const double px = pair_x[k], py = pair_y[k], pz = pair_z[k];
+    // The sums restart at +0 on a new row: by masking their bits, since a select
+    // compiles to a branch, and whether the row changes is unpredictable.
+    const std::uint64_t keep = -static_cast<std::uint64_t>(i == current);
+    current = i;
+    sum_x = std::bit_cast<double>(std::bit_cast<std::uint64_t>(sum_x) & keep) - px;
+    sum_y = std::bit_cast<double>(std::bit_cast<std::uint64_t>(sum_y) & keep) - py;
+    sum_z = std::bit_cast<double>(std::bit_cast<std::uint64_t>(sum_z) & keep) - pz;
+    fx[i] = sum_x;
+    fy[i] = sum_y;
+    fz[i] = sum_z;
+    if (j < last) {
+      fx[j] += px;
+      fy[j] += py;
+      fz[j] += pz;
+    } else {
+      // Partner owned by a higher thread: deferred (only when threads > 1).
+      std::size_t owner = static_cast<std::size_t>(thread) + 1;
+      while (j >= range_end(static_cast<int>(owner))) ++owner;
+      deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, px, py, pz});
+    }
+    if constexpr (Sample) {
+      if (!std::isnan(history_[row_start_[sweep_begin] + scratch.kept[k]])) {
+        // add_contact_sample: (f / r) d d^T = (f n) d^T.
+        const Vec3 pair_force(px, py, pz);
+        const Vec3 d(scratch.separation_x[k], scratch.separation_y[k], scratch.separation_z[k]);
+        block_samples_[i / kBlock].contact_virial.noalias() += pair_force * d.transpose();
+      }
+    }
+  }
+  return scratch.contacts;
+}
+
+template std::uint64_t SoaSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
+                                                          std::uint32_t);
+template std::uint64_t SoaSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
+                                                         std::uint32_t);
+
+void SoaSystem::apply_deferred(int thread) {
+  const auto threads = static_cast<std::size_t>(setup_.threads);
+  const auto owner = static_cast<std::size_t>(thread);
+  // The nearest lower range holds the higher rows: its contributions come first.
+  for (std::size_t source = owner; source-- > 0;) {
+    for (const DeferredForce& d : deferred_[source * threads + owner]) {
+      fx_[d.particle] += d.x;
+      fy_[d.particle] += d.y;
+      fz_[d.particle] += d.z;
+    }
+  }
+}
+
+void SoaSystem::reset_block_samples() {
+  for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
+}
+
+void SoaSystem::sample_particles(int thread) {
+  const double half_kick = 0.5 * setup_.dt * (1.0 / setup_.mass);
+  const std::size_t first = range_begin(thread), last = range_end(thread);
+  for (std::size_t i = first; i < last; ++i) {
+    const Vec3 v_now = Vec3(vx_[i], vy_[i], vz_[i]) + half_kick * Vec3(fx_[i], fy_[i], fz_[i]);
+    add_particle_sample(block_samples_[i / kBlock], setup_.box, setup_.mass, Vec3(x_[i], y_[i], z_[i]), v_now);
+  }
+}
+
+StepSample SoaSystem::collect_samples(std::uint64_t contacts) const {
+  StepSample result;
+  reset_sample(result, setup_.profile_bins);
+  // Block order, whatever the thread count.
+  for (const StepSample& s : block_samples_) {
+    result.contact_virial += s.contact_virial;
+    result.kinetic += s.kinetic;
+    for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
+      result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
+      result.profile_count[b] += s.profile_count[b];
+    }
+  }
+  result.contacts = contacts;
+  return result;
+}
+
+}  // namespace shearbench::soa

@@ -1,0 +1,244 @@
+#pragma once
+// The struct-of-arrays particle store, neighbour list and step driver shared by
+// the `soa` and `simd` kernels; they differ only in the pair loop (the Pairs
+// policy of SoaEngine, soa_engine.hpp). Units: physics/units.hpp.
+//
+// Particles. One array per component of position, velocity, net force and
+// non-affine displacement, plus the build height and the particle's id. At every
+// list rebuild the particles are re-sorted by cell (cells numbered z-major, so
+// storage ranges are z slabs); ids travel with them and save() returns the state
+// indexed by id.
+//
+// List. A Verlet half list with a skin, built in O(N) from the aos kernel's
+// Lees-Edwards cell grid (aos/lees_edwards_cells.hpp): one entry per pair within
+// r0 + skin under its lower storage index, as flat arrays (CSR row starts, and
+// per entry the row, the partner and the history) so that the pair loop runs
+// over entries, not rows. Rebuilt only when list_staleness.hpp says a contact
+// may have been missed, with the non-affine displacement measured as the oracle
+// measures it.
+//
+// History. One double per list entry, parallel to the list: the pair's force f
+// at the last evaluation, or NaN when the pair was not in contact (a new contact
+// starts from f = 0 and counts only the approach after first touch, as in
+// ContactUpdate). A rebuild looks every new pair up by particle ids among the
+// contacts of the old list (aos/history_index.hpp), so neither the re-sort nor a
+// change of which particle owns the entry can lose or alter f.
+//
+// Threads and races: the aos kernel's scheme (aos/aos_kernel.hpp), which makes
+// the result bitwise identical for 1 and 2 threads. Each thread owns a
+// contiguous range of rows (whole blocks of kBlock) and walks its sweeps of
+// kSweep rows from the top down; a particle's net force is summed in the order
+// of that walk over the whole list (its own entries last first, then the rows
+// below it from the nearest down). A pair whose partner lies in a higher
+// thread's range is deferred as (partner, f n) and added by the owner after a
+// barrier, lower ranges' in walk order. No two threads write one particle; a
+// pair's history is written only by the owner of its row.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <shearbench/kernels/kernel.hpp>
+
+#include "aos/history_index.hpp"
+#include "aos/lees_edwards_cells.hpp"
+#include "soa/aligned_vector.hpp"
+
+namespace shearbench::soa {
+
+// Everything the pair loop needs that is fixed for one step.
+struct PairConstants {
+  double side = 0.0;
+  double inverse_side = 0.0;
+  double offset = 0.0;          // Lees-Edwards x offset of the image above
+  double image_velocity = 0.0;  // shear_rate * L
+  double dt = 0.0;
+  double contact_distance = 0.0;  // r0
+  // Pairs with r^2 at or above this cannot have r < r0 after rounding of the
+  // sqrt; pairs below contact_squared_sure certainly have.
+  double contact_squared_bound = 0.0;
+  double contact_squared_sure = 0.0;
+  // Series model: f' = f decay + gain s (ContactUpdate<series>).
+  double decay = 0.0;
+  double gain = 0.0;
+  // Parallel model: f = stiffness delta + damping_per_step s (ContactUpdate<parallel>).
+  double stiffness = 0.0;
+  double damping_per_step = 0.0;
+};
+
+// Read-only particle arrays in storage order.
+struct ParticleView {
+  std::uint32_t size;
+  const double* x;
+  const double* y;
+  const double* z;
+  const double* vx;
+  const double* vy;
+  const double* vz;
+};
+
+// The list: entry e pairs row[e] with partner[e] > row[e]; history[e] is f or NaN.
+struct ListView {
+  const std::uint32_t* row;
+  const std::uint32_t* partner;
+  double* history;
+};
+
+// Per-thread scratch of one sweep of list entries [begin, end). A pair loop
+// lists the entries that may be in contact (r^2 < contact_squared_bound), in
+// ascending order: for the k-th of them, kept[k] = e - begin, row[k] and
+// partner[k] its particles, pair_force_*[k] the force on the partner, f n
+// (exactly 0 when the pair is not in contact), and, when sampling,
+// separation_*[k]. It writes history[e] for every entry of the sweep (the new
+// f, or NaN) and the number of pairs in contact into `contacts`. The other
+// arrays are the pair loop's own workspace (per entry or per kept entry, as it
+// chooses). Every array has kPadding spare elements for whole-vector stores
+// past the end.
+struct SweepScratch {
+  static constexpr std::size_t kPadding = 64;
+  AlignedVector<std::uint32_t> kept, row, partner;
+  AlignedVector<double> pair_force_x, pair_force_y, pair_force_z;
+  AlignedVector<double> separation_x, separation_y, separation_z;  // x_j(image) - x_i
+  std::uint32_t contacts = 0;
+  // Workspace.
+  AlignedVector<double> dx, dy, dz, r_squared, image_z;
+
+  void reserve(std::size_t entries);
+};
+
+class SoaSystem {
+ public:
+  static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;   // rows per sweep of the pair loop; divides kBlock
+
+  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
+  // negative skin, or a box not wider than 2 (r0 + skin).
+  SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
+
+  void load(const SystemState& state);
+  void save(SystemState& state) const;
+  [[nodiscard]] KernelCounters counters() const { return counters_; }
+
+ protected:
+  struct DeferredForce {
+    std::uint32_t particle;
+    double x, y, z;  // to add to the particle's net force
+  };
+
+  [[nodiscard]] PairConstants pair_constants(double offset) const;
+  [[nodiscard]] ParticleView particle_view() const noexcept {
+    return {static_cast<std::uint32_t>(size()), x_.data(), y_.data(), z_.data(), vx_.data(), vy_.data(), vz_.data()};
+  }
+  [[nodiscard]] ListView list_view() noexcept { return {entry_row_.data(), partner_.data(), history_.data()}; }
+
+  // Kick with the net forces, drift, wrap, for storage indices [first, last);
+  // returns the largest squared non-affine displacement since the build.
+  double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
+  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const;
+
+  // A rebuild in three parts so that threads can share the middle one: bin and
+  // sort the particles and index the old contacts; build the rows of one
+  // thread's range; join the rows into the list.
+  void begin_rebuild(const std::vector<ContactRecord>& history);
+  void build_rows(int thread, double offset);
+  void finish_rebuild(std::uint64_t step);
+  void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step);
+
+  // Net forces of one sweep from its kept entries (pair loop output), in the
+  // fixed order; returns the contacts. Partners in a higher thread's range are
+  // deferred.
+  template <bool Sample>
+  std::uint64_t accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
+                                 const SweepScratch& scratch, std::uint32_t kept);
+  void clear_deferred(int thread);
+  void apply_deferred(int thread);
+  void sample_particles(int thread);
+  void reset_block_samples();
+  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const;
+
+  // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
+  [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
+  // The same, unsorted, into a vector kept for the next rebuild.
+  [[nodiscard]] const std::vector<ContactRecord>& contacts_for_rebuild();
+  void collect_contacts(std::vector<ContactRecord>& out) const;
+
+  // Thread t owns the rows [range_begin(t), range_end(t)): whole blocks, so
+  // that every sampling block has one owner and the sweeps (multiples of
+  // kSweep) are the same for every thread count. Split by particle count at
+  // load, then at every rebuild by work (list entries plus particles), each
+  // thread's share weighted by its measured time per unit of work since the
+  // last split (the range that reads across both boundaries pays for the
+  // other core's cache lines). Any split gives bitwise the same results.
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return split_[static_cast<std::size_t>(thread)]; }
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
+  void split_by_particles();
+  void split_by_work();
+  [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
+
+  KernelSetup setup_;
+  aos::LeesEdwardsCells cells_;
+  std::uint64_t step_ = 0;
+
+  // Particles, storage order.
+  AlignedVector<double> x_, y_, z_;
+  AlignedVector<double> vx_, vy_, vz_;  // at step - 1/2
+  AlignedVector<double> fx_, fy_, fz_;  // net contact force at step
+  AlignedVector<double> dx_, dy_, dz_;  // non-affine displacement since the build
+  AlignedVector<double> build_height_;  // z at the last build, moved with z-wraps
+  std::vector<std::uint32_t> id_;       // index in SystemState
+
+  // List, flat: CSR over storage index, and per entry row, partner, history.
+  std::vector<std::uint32_t> row_start_;  // size N + 1
+  AlignedVector<std::uint32_t> entry_row_;
+  AlignedVector<std::uint32_t> partner_;
+  AlignedVector<double> history_;
+  std::uint64_t build_step_ = 0;
+
+  std::array<std::size_t, 3> split_{};       // range boundaries, for up to 2 threads
+  std::array<double, 2> split_work_{};       // work of each range at the split
+  std::array<double, 2> thread_busy_seconds_{};  // kick and pair loop since the split
+  std::vector<SweepScratch> sweep_scratch_;  // per thread
+  std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
+  std::vector<StepSample> block_samples_;
+  std::array<double, 2> thread_max_displacement_{};
+  std::array<std::uint64_t, 2> thread_contacts_{};
+  KernelCounters counters_;
+
+ private:
+  using CellRun = std::pair<std::uint32_t, std::uint32_t>;  // cells [first, second)
+
+  // Sorts a list of cells and merges it into runs of consecutive cells.
+  static void merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs);
+
+  struct RowScratch {
+    std::vector<std::uint32_t> partner;  // this thread's rows, concatenated
+    std::vector<double> history;
+    std::vector<std::uint32_t> row_length;
+    std::vector<std::uint32_t> candidates;  // cells
+    std::vector<CellRun> runs;              // the same, merged
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;  // their storage ranges
+    // Members of the candidate cells: storage index, position, r^2 to one particle.
+    std::vector<std::uint32_t> index;
+    AlignedVector<double> x, y, z, r_squared;
+    std::vector<std::uint32_t> found;  // partners of one row
+  };
+
+  // Candidate-cell runs of every cell away from the z boundary (CSR by cell;
+  // empty for the boundary layers).
+  std::vector<std::uint32_t> stencil_start_;
+  std::vector<CellRun> stencil_runs_;
+
+  // Rebuild scratch, reused.
+  std::vector<ContactRecord> rebuild_contacts_;
+  aos::HistoryIndex old_contacts_;
+  std::vector<std::uint32_t> cell_of_;
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::uint32_t> order_;
+  AlignedVector<double> sorted_;
+  std::vector<std::uint32_t> sorted_id_;
+  std::vector<RowScratch> row_scratch_;  // per thread
+};
+
+}  // namespace shearbench::soa

@@ -1,0 +1,426 @@
+// Write races and thread-count dependence of the threaded kernels, and the
+// `cells-coloured` kernel against the oracle on grids of every shape it must
+// handle (odd and even cells per side, tiny grids, Lees-Edwards offsets that are
+// not a multiple of the cell width).
+//
+// Race test (STYLE.md): a simple cubic lattice at a spacing just below r0, every
+// pair overlapping and carrying the same history, no shear, no velocity. Every
+// separation is exact in binary (spacing 31/16), so each particle's six pair
+// forces are exactly +-f along the axes and its net force is exactly zero in
+// any summation order; a lost or doubled update from a write race leaves +-f,
+// which shows as a non-zero velocity after the next kick.
+// Units: a = 1, m = 1, K = 1 (T_n = 1).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <ostream>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/shear_run.hpp>
+
+namespace shearbench {
+namespace {
+
+// Kernels that claim bitwise identical results for every thread count.
+const std::set<std::string> kThreadInvariantKernels = {"aos", "cells-coloured"};
+
+// Cells per side of the `cells-coloured` grid (coloured_grid.cpp): the test
+// states which parities and sizes its cases cover.
+int coloured_cells_per_side(double side, double reach) {
+  return std::max(2, static_cast<int>(std::floor(side / (reach * (1.0 + 1e-10)))));
+}
+
+struct LatticeCase {
+  int side;     // lattice sites per side
+  double skin;  // 0: rebuilt every step
+};
+
+SystemState lattice_state(int side, double spacing, double history) {
+  SystemState state;
+  auto index = [side](int x, int y, int z) { return static_cast<std::uint32_t>((z * side + y) * side + x); };
+  for (int z = 0; z < side; ++z)
+    for (int y = 0; y < side; ++y)
+      for (int x = 0; x < side; ++x) {
+        state.position.emplace_back((x + 0.5) * spacing, (y + 0.5) * spacing, (z + 0.5) * spacing);
+        state.velocity.emplace_back(Vec3::Zero());
+      }
+  for (int z = 0; z < side; ++z)
+    for (int y = 0; y < side; ++y)
+      for (int x = 0; x < side; ++x) {
+        const std::uint32_t i = index(x, y, z);
+        for (const std::uint32_t j :
+             {index((x + 1) % side, y, z), index(x, (y + 1) % side, z), index(x, y, (z + 1) % side)}) {
+          state.contacts.push_back({std::min(i, j), std::max(i, j), history});
+        }
+      }
+  std::sort(state.contacts.begin(), state.contacts.end());
+  return state;
+}
+
+TEST(KernelRace, LatticeNetForcesStayExactlyZeroOnEveryKernelAndThreadCount) {
+  constexpr double kSpacing = 31.0 / 16.0;
+  constexpr double kR0 = 2.0;
+  // Odd and even grids of cells-coloured, with a skin and rebuilt every step.
+  const LatticeCase cases[] = {{16, 0.3}, {12, 0.3}, {16, 0.0}, {13, 0.0}};  // 13, 10, 15, 12 cells
+  bool odd = false, even = false;
+  for (const LatticeCase& c : cases) {
+    const int n = coloured_cells_per_side(c.side * kSpacing, kR0 + c.skin);
+    (n % 2 ? odd : even) = true;
+  }
+  ASSERT_TRUE(odd && even) << "the lattices should give odd and even cell counts";
+
+  for (const KernelInfo& info : registered_kernels()) {
+    for (int threads = 1; threads <= std::min(info.max_threads, 2); ++threads) {
+      for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+        for (const LatticeCase& c : cases) {
+          SCOPED_TRACE(std::string(info.name) + " on " + std::to_string(threads) + " threads, " +
+                       std::string(to_string(model)) + ", lattice " + std::to_string(c.side) + "^3, skin " +
+                       std::to_string(c.skin));
+          if (info.name == "oracle" && c.side > 13) continue;  // all-pairs: one small lattice is enough
+          KernelSetup setup;
+          setup.model = model;
+          setup.law = {1.0, 1.0 / 0.3, kR0};
+          setup.dt = 0.02;
+          setup.box = {c.side * kSpacing, 0.0};
+          setup.skin = c.skin;
+          setup.threads = threads;
+          const SystemState state = lattice_state(c.side, kSpacing, 0.05);
+          // Races are intermittent: several fresh runs of several steps each.
+          for (int repeat = 0; repeat < 3; ++repeat) {
+            auto kernel = make_kernel(info.name, setup);
+            kernel->load(state);
+            for (int s = 1; s <= 4; ++s) {
+              const StepSample sample = kernel->step(s == 4);
+              ASSERT_EQ(sample.contacts, state.contacts.size()) << "step " << s;
+              SystemState after;
+              kernel->save(after);
+              std::size_t moved = 0;
+              for (std::size_t k = 0; k < after.size(); ++k) {
+                moved += after.velocity[k] != Vec3::Zero() || after.position[k] != state.position[k];
+              }
+              ASSERT_EQ(moved, 0u) << "particles with a non-zero net force after step " << s;
+              ASSERT_EQ(after.contacts.size(), state.contacts.size());
+              const double f = after.contacts.front().force;
+              for (const ContactRecord& r : after.contacts) ASSERT_EQ(r.force, f);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+// A sheared random packing: packed for bare spheres (r0 = 2) and run with a
+// coated r0, so that it starts with overlapping pairs; velocity fluctuations;
+// a time far from zero so that the Lees-Edwards offset is an arbitrary fraction
+// of L (and of the cell width).
+struct Prepared {
+  KernelSetup setup;
+  SystemState state;
+};
+
+Prepared sheared_box(std::size_t particles, double phi, double shear_rate, double skin, double coated_r0,
+                     ContactModel model = ContactModel::series) {
+  ShearScene scene;
+  scene.particles = particles;
+  scene.volume_fraction = phi;
+  scene.model = model;
+  scene.law = {1.0, 1.0 / 0.3, 2.0};
+  scene.shear_rate = shear_rate;
+  scene.dt = 0.02;
+  scene.packing_sweeps = 20;
+  scene.seed = 3;
+  scene.skin = skin;
+  scene.profile_bins = 8;
+  Prepared p{scene.kernel_setup(), initial_shear_state(scene)};
+  p.setup.law.contact_distance = coated_r0;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> fluctuation(0.0, 0.05);
+  for (Vec3& v : p.state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
+  p.state.step = 123457;
+  return p;
+}
+
+struct BoxCase {
+  std::size_t particles;
+  double phi;
+  double skin;
+  double r0;
+};
+
+std::string describe(const BoxCase& c, const KernelSetup& setup) {
+  const int n = coloured_cells_per_side(setup.box.side, c.r0 + c.skin);
+  return "N = " + std::to_string(c.particles) + " phi = " + std::to_string(c.phi) + " skin = " +
+         std::to_string(c.skin) + " r0 = " + std::to_string(c.r0) + " (" + std::to_string(n) + " cells per side)";
+}
+
+// The Lees-Edwards offset of the prepared state is not a multiple of the cell width.
+void expect_fractional_offset(const KernelSetup& setup, const BoxCase& c, std::uint64_t step) {
+  const double width = setup.box.side / coloured_cells_per_side(setup.box.side, c.r0 + c.skin);
+  const double cells = setup.box.offset(step, setup.dt) / width;
+  EXPECT_GT(std::fabs(cells - std::nearbyint(cells)), 0.01) << "offset / cell width = " << cells;
+}
+
+TEST(KernelRace, ThreadInvariantKernelsAreBitwiseIdenticalOnOneAndTwoThreadsUnderShear) {
+  // 12 (even, rebuilt every step), 11 (odd), 10 (even) cells per side.
+  const BoxCase cases[] = {{2000, 0.6, 0.0, 2.0}, {2000, 0.6, 0.15, 2.0}, {2000, 0.6, 0.3, 2.06}};
+  std::set<int> parities;
+  for (const BoxCase& c : cases) {
+    const Prepared p = sheared_box(c.particles, c.phi, 0.05, c.skin, c.r0);
+    parities.insert(coloured_cells_per_side(p.setup.box.side, c.r0 + c.skin) % 2);
+    expect_fractional_offset(p.setup, c, p.state.step);
+    for (const KernelInfo& info : registered_kernels()) {
+      if (!kThreadInvariantKernels.contains(std::string(info.name)) || info.max_threads < 2) continue;
+      SCOPED_TRACE(std::string(info.name) + ", " + describe(c, p.setup));
+      std::vector<SystemState> finals;
+      std::vector<StepSample> sums;
+      std::vector<KernelCounters> counters;
+      for (int threads = 1; threads <= 2; ++threads) {
+        KernelSetup setup = p.setup;
+        setup.threads = threads;
+        auto kernel = make_kernel(info.name, setup);
+        kernel->load(p.state);
+        StepSample sum;
+        sum.profile_velocity_sum.assign(setup.profile_bins, 0.0);
+        sum.profile_count.assign(setup.profile_bins, 0.0);
+        for (int s = 1; s <= 300; ++s) {
+          const StepSample sample = kernel->step(s % 10 == 0);
+          sum.contacts += sample.contacts;
+          if (s % 10 != 0) continue;
+          sum.contact_virial += sample.contact_virial;
+          sum.kinetic += sample.kinetic;
+          for (std::size_t b = 0; b < setup.profile_bins; ++b) {
+            sum.profile_velocity_sum[b] += sample.profile_velocity_sum[b];
+            sum.profile_count[b] += sample.profile_count[b];
+          }
+        }
+        SystemState state;
+        kernel->save(state);
+        finals.push_back(std::move(state));
+        sums.push_back(std::move(sum));
+        counters.push_back(kernel->counters());
+      }
+      EXPECT_GT(finals[0].contacts.size(), 0u);
+      EXPECT_GE(counters[0].rebuilds, 2u);
+      EXPECT_EQ(finals[1].position, finals[0].position);
+      EXPECT_EQ(finals[1].velocity, finals[0].velocity);
+      EXPECT_EQ(finals[1].contacts, finals[0].contacts);
+      EXPECT_EQ(sums[1].contacts, sums[0].contacts);
+      EXPECT_EQ(sums[1].contact_virial, sums[0].contact_virial);
+      EXPECT_EQ(sums[1].kinetic, sums[0].kinetic);
+      EXPECT_EQ(sums[1].profile_velocity_sum, sums[0].profile_velocity_sum);
+      EXPECT_EQ(sums[1].profile_count, sums[0].profile_count);
+      EXPECT_EQ(counters[1].rebuilds, counters[0].rebuilds);
+      EXPECT_EQ(counters[1].contact_updates, counters[0].contact_updates);
+    }
+  }
+  EXPECT_EQ(parities.size(), 2u) << "the boxes should give odd and even cell counts";
+}
+
+// Normwise comparisons as in kernel_crosscheck_test.cpp: the largest
+// component difference over the field's largest magnitude.
+double normwise_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double diff = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff = std::max(diff, (a[k] - b[k]).cwiseAbs().maxCoeff());
+    scale = std::max({scale, a[k].cwiseAbs().maxCoeff(), b[k].cwiseAbs().maxCoeff()});
+  }
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+double position_difference(const LeesEdwardsBox& box, double offset, const SystemState& a, const SystemState& b) {
+  double diff = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff = std::max(diff, minimum_image(box, offset, a.position[k] - b.position[k]).vector.cwiseAbs().maxCoeff());
+  }
+  return diff / box.side;
+}
+
+std::vector<Vec3> peculiar_velocities(const LeesEdwardsBox& box, const SystemState& s) {
+  std::vector<Vec3> w(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    w[k] = s.velocity[k];
+    w[k].x() -= box.shear_rate * s.position[k].z();
+  }
+  return w;
+}
+
+// The kick of the last step (velocity change, z-wrap jump taken out): dt F / m
+// by the net force that each kernel computed at the step before.
+std::vector<Vec3> kicks(const LeesEdwardsBox& box, const SystemState& before, const SystemState& after) {
+  std::vector<Vec3> kick(before.size());
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    kick[k] = after.velocity[k] - before.velocity[k];
+    const double dz = after.position[k].z() - before.position[k].z();
+    if (dz > box.side / 2) kick[k].x() -= box.image_velocity();
+    if (dz < -box.side / 2) kick[k].x() += box.image_velocity();
+  }
+  return kick;
+}
+
+// Same pairs, and the largest force difference over the largest |f|.
+::testing::AssertionResult contacts_match(const SystemState& oracle, const SystemState& kernel, double rel) {
+  if (oracle.contacts.size() != kernel.contacts.size()) {
+    return ::testing::AssertionFailure() << oracle.contacts.size() << " oracle contacts, " << kernel.contacts.size()
+                                         << " kernel contacts";
+  }
+  double diff = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < oracle.contacts.size(); ++k) {
+    const ContactRecord& a = oracle.contacts[k];
+    const ContactRecord& b = kernel.contacts[k];
+    if (a.i != b.i || a.j != b.j) {
+      return ::testing::AssertionFailure() << "pair " << a.i << "-" << a.j << " vs " << b.i << "-" << b.j;
+    }
+    diff = std::max(diff, std::fabs(a.force - b.force));
+    scale = std::max({scale, std::fabs(a.force), std::fabs(b.force)});
+  }
+  const double d = scale > 0.0 ? diff / scale : diff;
+  if (d > rel) return ::testing::AssertionFailure() << "contact forces differ by " << d << " > " << rel;
+  return ::testing::AssertionSuccess();
+}
+
+double matrix_difference(const Mat3& a, const Mat3& b) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  const double diff = (a - b).cwiseAbs().maxCoeff();
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+// Odd, even and tiny grids of cells-coloured; the oracle's cost (all pairs)
+// keeps N modest.
+const BoxCase kOracleCases[] = {
+    {1000, 0.5, 0.0, 2.06},  // 9 cells per side, rebuilt every step
+    {1000, 0.5, 0.3, 2.06},  // 8
+    {2000, 0.6, 0.15, 2.0},  // 11
+    {108, 0.6, 0.3, 2.06},   // 3: a block's rows wrap onto the base's neighbours
+    {32, 0.6, 0.3, 2.06},    // 2: every stencil wraps onto itself
+};
+
+TEST(ColouredCellsAgainstOracle, OneStepMatchesAtRelative1e12OnOddEvenAndTinyGrids) {
+  constexpr double kRel = 1e-12;
+  std::set<int> sizes;
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    for (const BoxCase& c : kOracleCases) {
+      Prepared p = sheared_box(c.particles, c.phi, 0.05, c.skin, c.r0, model);
+      sizes.insert(coloured_cells_per_side(p.setup.box.side, c.r0 + c.skin));
+      expect_fractional_offset(p.setup, c, p.state.step);
+      // A few oracle steps, so that contacts carry history into the comparison.
+      {
+        auto oracle = make_kernel("oracle", p.setup);
+        oracle->load(p.state);
+        for (int s = 0; s < 20; ++s) oracle->step(false);
+        oracle->save(p.state);
+      }
+      ASSERT_GT(p.state.contacts.size(), 0u);
+      for (int threads = 1; threads <= 2; ++threads) {
+        SCOPED_TRACE(std::string(to_string(model)) + ", " + describe(c, p.setup) + ", " + std::to_string(threads) +
+                     " threads");
+        KernelSetup setup = p.setup;
+        setup.threads = threads;
+        auto oracle = make_kernel("oracle", p.setup);
+        auto kernel = make_kernel("cells-coloured", setup);
+        oracle->load(p.state);
+        kernel->load(p.state);
+        SystemState round_trip;
+        kernel->save(round_trip);
+        EXPECT_EQ(round_trip.position, p.state.position);
+        EXPECT_EQ(round_trip.velocity, p.state.velocity);
+        EXPECT_EQ(round_trip.contacts, p.state.contacts);
+
+        const StepSample so = oracle->step(true);
+        const StepSample sk = kernel->step(true);
+        SystemState o1, k1;
+        oracle->save(o1);
+        kernel->save(k1);
+        const double offset = setup.box.offset(o1.step, setup.dt);
+        EXPECT_EQ(k1.step, o1.step);
+        // The loaded net forces are summed as the oracle sums them, so the
+        // first step's positions are bitwise the oracle's.
+        EXPECT_EQ(k1.position, o1.position);
+        EXPECT_LE(normwise_difference(o1.velocity, k1.velocity), kRel);
+        EXPECT_TRUE(contacts_match(o1, k1, kRel));
+        EXPECT_EQ(sk.contacts, so.contacts);
+        EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), kRel);
+        EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), kRel);
+        EXPECT_EQ(sk.profile_count, so.profile_count);
+
+        oracle->step(false);
+        kernel->step(false);
+        SystemState o2, k2;
+        oracle->save(o2);
+        kernel->save(k2);
+        EXPECT_LE(position_difference(setup.box, offset, o2, k2), kRel);
+        EXPECT_LE(normwise_difference(kicks(setup.box, o1, o2), kicks(setup.box, k1, k2)), kRel);
+        EXPECT_TRUE(contacts_match(o2, k2, kRel));
+      }
+    }
+  }
+  EXPECT_TRUE(sizes.contains(2) && sizes.contains(3)) << "tiny grids should be covered";
+  EXPECT_TRUE(std::any_of(sizes.begin(), sizes.end(), [](int n) { return n > 3 && n % 2 == 1; }));
+  EXPECT_TRUE(std::any_of(sizes.begin(), sizes.end(), [](int n) { return n > 3 && n % 2 == 0; }));
+}
+
+// Trajectories diverge chaotically from round-off (here only the order of the
+// net-force sums differs), so the tolerance grows by a decade per 200 steps
+// from 1e-12, as in kernel_crosscheck_test.cpp. Observed: at most 5e-14 (contact
+// forces) after 300 steps.
+double growing_tolerance(int steps) { return 1e-12 * std::pow(10.0, steps / 200.0); }
+
+TEST(ColouredCellsAgainstOracle, ShortShearedTrajectoryFollowsTheOracleWithinAGrowingTolerance) {
+  constexpr int kSteps = 300, kEvery = 25;
+  struct Checkpoint {
+    SystemState state;
+    StepSample sample;
+  };
+  for (const BoxCase& c : {kOracleCases[0], kOracleCases[2], kOracleCases[3]}) {
+    const Prepared p = sheared_box(c.particles, c.phi, 0.05, c.skin, c.r0);
+    // The oracle's trajectory first, then each thread count's: a threaded
+    // kernel's idle threads would otherwise spin beside the serial oracle.
+    std::vector<Checkpoint> reference;
+    {
+      auto oracle = make_kernel("oracle", p.setup);
+      oracle->load(p.state);
+      for (int s = 1; s <= kSteps; ++s) {
+        const StepSample sample = oracle->step(s % kEvery == 0);
+        if (s % kEvery != 0) continue;
+        Checkpoint point{{}, sample};
+        oracle->save(point.state);
+        reference.push_back(std::move(point));
+      }
+    }
+    for (int threads = 1; threads <= 2; ++threads) {
+      SCOPED_TRACE(describe(c, p.setup) + ", " + std::to_string(threads) + " threads");
+      KernelSetup setup = p.setup;
+      setup.threads = threads;
+      auto kernel = make_kernel("cells-coloured", setup);
+      kernel->load(p.state);
+      for (int s = 1; s <= kSteps; ++s) {
+        const StepSample sk = kernel->step(s % kEvery == 0);
+        if (s % kEvery != 0) continue;
+        SCOPED_TRACE("step " + std::to_string(s));
+        const Checkpoint& o = reference[static_cast<std::size_t>(s / kEvery - 1)];
+        const double tolerance = growing_tolerance(s);
+        SystemState k;
+        kernel->save(k);
+        const double offset = setup.box.offset(o.state.step, setup.dt);
+        EXPECT_LE(position_difference(setup.box, offset, o.state, k), tolerance);
+        EXPECT_LE(normwise_difference(peculiar_velocities(setup.box, o.state), peculiar_velocities(setup.box, k)),
+                  tolerance);
+        EXPECT_TRUE(contacts_match(o.state, k, tolerance));
+        EXPECT_LE(matrix_difference(o.sample.contact_virial, sk.contact_virial), tolerance);
+        EXPECT_LE(matrix_difference(o.sample.kinetic, sk.kinetic), tolerance);
+        if (::testing::Test::HasFailure()) return;
+      }
+      EXPECT_GT(kernel->counters().rebuilds, 2u);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace shearbench
