@@ -19,7 +19,9 @@ std::unique_ptr<Kernel> make_adapter(const KernelSetup& setup) {
 
 template <ContactKernel K>
 constexpr KernelInfo info_of() {
-  return {K::name, K::description, K::max_threads, &make_adapter<K>};
+  double tolerance = 1e-12;
+  if constexpr (requires { K::crosscheck_tolerance; }) tolerance = K::crosscheck_tolerance;
+  return {K::name, K::description, K::max_threads, tolerance, &make_adapter<K>};
 }
 
 // Explicit list rather than static self-registration: the order is fixed and

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/shear_scene.hpp>
 
 namespace shearbench {
@@ -216,6 +217,23 @@ TEST(CommandLine, RunRejectsABadSceneAndWritesNothing) {
   EXPECT_NE(outcome.output.find("particles.volume_fraction = 0.9"), std::string::npos) << outcome.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace shearbench
+
+namespace shearbench {
+namespace {
+
+TEST(CommandLine, CrosscheckPrintsEveryKernelAndPasses) {
+  const Outcome outcome = run("crosscheck --n 500 --phi 0.5 --prepare 100");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  for (const KernelInfo& info : registered_kernels()) {
+    if (info.name != "oracle") {
+      EXPECT_NE(outcome.output.find(std::string(info.name)), std::string::npos) << info.name;
+    }
+  }
+  EXPECT_EQ(outcome.output.find("EXCEEDS"), std::string::npos) << outcome.output;
 }
 
 }  // namespace

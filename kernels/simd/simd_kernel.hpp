@@ -75,6 +75,7 @@ class SimdKernel {
 class SimdFloatKernel {
  public:
   static constexpr std::string_view name = "simd-float";
+  static constexpr double crosscheck_tolerance = 1e-5;  // float pair arithmetic
   static constexpr std::string_view description =
       "as simd, with the contact law and pair forces in float (positions, velocities, minimum image, contact "
       "decision and net forces in double); about 1e-7 relative to the oracle's forces";

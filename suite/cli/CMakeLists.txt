@@ -1,6 +1,7 @@
 add_executable(shearbench
   main.cpp
   command_collide.cpp
+  command_crosscheck.cpp
   command_curves.cpp
   command_export_lammps.cpp
   command_figures.cpp

@@ -13,6 +13,7 @@ void add_shear_command(CLI::App& app);
 void add_figures_command(CLI::App& app);
 void add_kernels_command(CLI::App& app);
 void add_scene_commands(CLI::App& app);  // plan, run
+void add_crosscheck_command(CLI::App& app);
 void add_export_lammps_command(CLI::App& app);
 
 }  // namespace shearbench::cli

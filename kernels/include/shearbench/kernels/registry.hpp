@@ -14,6 +14,9 @@ struct KernelInfo {
   std::string_view name;
   std::string_view description;
   int max_threads;  // 1 for serial kernels
+  // Largest relative difference from the oracle after one step that the
+  // kernel's arithmetic allows (K::crosscheck_tolerance, default 1e-12 for double).
+  double crosscheck_tolerance;
   std::unique_ptr<Kernel> (*make)(const KernelSetup&);
 };
 
