@@ -245,12 +245,8 @@ void AosKernel::rebuild_serially(double offset, const std::vector<ContactRecord>
 }
 
 bool AosKernel::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
-  if (setup_.skin <= 0.0) return true;
-  // sqrt is monotonic and correctly rounded: this is the largest |D| exactly.
-  const double max_displacement = std::sqrt(max_displacement_squared);
-  const double elapsed = static_cast<double>(step - build_step_) * setup_.dt;
-  return neighbour_list_may_be_stale(max_displacement, elapsed, setup_.box.shear_rate, setup_.law.contact_distance,
-                                     setup_.skin);
+  return neighbour_list_may_be_stale_after(max_displacement_squared, step - build_step_, setup_.dt,
+                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
 }
 
 double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {

@@ -58,12 +58,10 @@ void OracleKernel::rebuild_neighbours(double offset) {
 }
 
 bool OracleKernel::neighbours_may_be_stale() const {
-  if (setup_.skin <= 0.0) return true;
-  double max_displacement = 0.0;
-  for (const Vec3& d : nonaffine_displacement_) max_displacement = std::max(max_displacement, d.norm());
-  const double elapsed = static_cast<double>(step_ - build_step_) * setup_.dt;
-  return neighbour_list_may_be_stale(max_displacement, elapsed, setup_.box.shear_rate,
-                                     setup_.law.contact_distance, setup_.skin);
+  double max_squared = 0.0;
+  for (const Vec3& d : nonaffine_displacement_) max_squared = std::max(max_squared, d.squaredNorm());
+  return neighbour_list_may_be_stale_after(max_squared, step_ - build_step_, setup_.dt, setup_.box.shear_rate,
+                                           setup_.law.contact_distance, setup_.skin);
 }
 
 template <class Features>

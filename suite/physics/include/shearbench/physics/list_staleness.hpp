@@ -11,6 +11,7 @@
 // force a rebuild every few steps.
 
 #include <cmath>
+#include <cstdint>
 
 namespace shearbench {
 
@@ -20,6 +21,18 @@ namespace shearbench {
   const double shear_strain = std::fabs(shear_rate) * elapsed_time;
   const double worst_change = 2.0 * max_nonaffine_displacement * (1.0 + shear_strain) + shear_strain * contact_distance;
   return worst_change >= skin;
+}
+
+// The same decision as kernels track it: the largest squared non-affine
+// displacement and the steps since the build; a skin of 0 rebuilds every step.
+[[nodiscard]] inline bool neighbour_list_may_be_stale_after(double max_displacement_squared,
+                                                            std::uint64_t steps_since_build, double dt,
+                                                            double shear_rate, double contact_distance,
+                                                            double skin) noexcept {
+  if (skin <= 0.0) return true;
+  // sqrt is monotonic and correctly rounded: this is the largest |D| exactly.
+  return neighbour_list_may_be_stale(std::sqrt(max_displacement_squared), static_cast<double>(steps_since_build) * dt,
+                                     shear_rate, contact_distance, skin);
 }
 
 }  // namespace shearbench
