@@ -34,5 +34,6 @@ if [ -x build/release/suite/lammps/shearbench-lammps ]; then
   python3 suite/lammps/lammps_comparison.py --build build/release --n 10976 --out results/lammps_comparison.json
   python3 suite/lammps/lammps_comparison.py --build build/release --n 108000 --steps 400 --repeat 1 \
     --out results/lammps_comparison_108000.json
+  python3 scripts/lammps_report.py results/lammps_comparison.json results/lammps_comparison_108000.json results
 fi
 echo "main job: results/ holds the files listed in results/README.md"

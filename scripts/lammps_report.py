@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""The LAMMPS-versus-suite comparison as one table.
+
+Usage: scripts/lammps_report.py results/lammps_comparison.json [more.json ...] results/
+Each JSON (suite/lammps/lammps_comparison.py) holds rows measured in one
+invocation on one exported scene; the table lists them per scene with the ratio
+to LAMMPS gran/hooke on one rank of the same invocation, and the 10^6-particle
+2-rank run when present. Writes results/lammps_comparison.md.
+"""
+import json
+import os
+import sys
+import tempfile
+
+
+def main(sources, out_dir):
+    lines = ["# LAMMPS beside the suite's kernels", "",
+             "Each block was measured in one invocation of `suite/lammps/lammps_comparison.py` (the main job) on one "
+             "exported scene: particle-steps/s of the stepping loop, best of the repeats, and the ratio to LAMMPS "
+             "gran/hooke on one rank of the same block. Ranks for LAMMPS (MPI), threads for the suite (OpenMP).", ""]
+    scale = None
+    for source in sources:
+        with open(source) as f:
+            data = json.load(f)
+        s = data["scene"]
+        lines += [f"## N = {s['n']}, phi = {s['phi']}, T_n/T_r = {s['ratio_Tn_over_Tr']}, "
+                  f"gamma T_n = {s['shear_rate_gamma_Tn']}, dt = {s['dt_over_Tn']} T_n, {s['steps']} steps "
+                  f"(best of {data['repeat']}; {data['measured_at']})", "",
+                  "| engine | style | ranks or threads | particle-steps/s | ratio | neighbour builds |",
+                  "|---|---|---|---|---|---|"]
+        for row in data["rows"]:
+            where = f"{row['ranks']} rank(s)" if "ranks" in row else f"{row['threads']} thread(s)"
+            lines.append(f"| {row['engine']} | {row['style']} | {where} | {row['particle_steps_per_second']:.3e} | "
+                         f"{row['ratio_to_lammps_hooke_1_rank']:.2f} | {row.get('neighbour_builds', '')} |")
+        lines.append("")
+        scale = scale or data.get("scale_run")
+    if scale:
+        lines += ["## Scale run through shearbench-lammps", "",
+                  f"{scale['particles']} particles, {scale['style']}, {scale['ranks']} ranks: "
+                  f"{scale['seconds_per_step']:.3f} s per step ({scale['particle_steps_per_second']:.3e} "
+                  f"particle-steps/s) after {scale['warmup_steps']} steps of shear, "
+                  f"{scale['lammps_memory_bytes_per_particle']:.0f} bytes per particle by LAMMPS's count, "
+                  f"{scale['peak_resident_bytes_per_particle']:.0f} by peak resident memory.", ""]
+    handle, temporary = tempfile.mkstemp(dir=out_dir, prefix=".tmp-")
+    with os.fdopen(handle, "w") as out:
+        out.write("\n".join(lines))
+    os.replace(temporary, os.path.join(out_dir, "lammps_comparison.md"))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    main(sys.argv[1:-1], sys.argv[-1])
