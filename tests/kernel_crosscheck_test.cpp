@@ -44,7 +44,7 @@ std::vector<KernelCase> kernel_cases() {
 }
 
 // Kernels that claim bitwise identical results for every thread count.
-const std::set<std::string> kThreadInvariantKernels = {"aos"};
+const std::set<std::string> kThreadInvariantKernels = {"aos", "cells-coloured", "soa", "simd", "simd-float"};
 
 // The relative tolerance of a kernel's one-step results against the oracle:
 // round-off of double for double kernels; kernels that compute in float state

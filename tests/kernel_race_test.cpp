@@ -29,7 +29,7 @@ namespace shearbench {
 namespace {
 
 // Kernels that claim bitwise identical results for every thread count.
-const std::set<std::string> kThreadInvariantKernels = {"aos", "cells-coloured"};
+const std::set<std::string> kThreadInvariantKernels = {"aos", "cells-coloured", "soa", "simd", "simd-float"};
 
 // Cells per side of the `cells-coloured` grid (coloured_grid.cpp): the test
 // states which parities and sizes its cases cover.

@@ -25,9 +25,10 @@
 // within rounding of r0); the rest of the pair arithmetic (r, approach,
 // contact law, f n) is float, with the overlap r0 - r formed as
 // (r0^2 - r^2) / (r0 + r) from the double r^2 so that it keeps float's relative
-// precision. Contact forces then differ from the oracle's by about 1e-7 of the
-// largest force (the history is effectively float); see kernels/simd/README.md
-// for the measured tolerances.
+// precision. Contact forces then differ from the oracle's by 1e-7 to 2e-6 of
+// the largest force (the history is effectively float; the parallel model's two
+// terms can be much larger than their sum); kernels/simd/README.md has the
+// measured differences and the tolerance the crosscheck uses (1e-5).
 
 #include <string_view>
 
@@ -78,7 +79,7 @@ class SimdFloatKernel {
   static constexpr double crosscheck_tolerance = 1e-5;  // float pair arithmetic
   static constexpr std::string_view description =
       "as simd, with the contact law and pair forces in float (positions, velocities, minimum image, contact "
-      "decision and net forces in double); about 1e-7 relative to the oracle's forces";
+      "decision and net forces in double); forces within 2e-6 of the oracle's, relative to the largest";
   static constexpr int max_threads = 2;
 
   explicit SimdFloatKernel(const KernelSetup& setup);
