@@ -225,9 +225,41 @@ void ColouredCellKernel::rebuild(int thread, int threads, double offset) {
     std::swap(particles_, sorted_);
     current_ = 1 - current_;
     ++counters_.rebuilds;
+    split_colours(setup_.threads);
     std::vector<HistoryEntry> overflow;
     for (const ThreadScratch& t : threads_) overflow.insert(overflow.end(), t.overflow.begin(), t.overflow.end());
     if (!overflow.empty()) grow_history(overflow);
+  }
+}
+
+// Each thread's share of every colour: a contiguous run of its bases (which
+// run along z), cut where the particles of the bases' rows A (plus a quarter
+// of rows B, whose particles have only the B-C relation) reach the thread's
+// share. The storage is sorted along z as well, so a thread traverses about
+// the same particles as it kicks and they stay in its own cache; the cut
+// follows the particle count, not the base count, because the benchmark's
+// barely randomised fcc lattice makes alternate cell layers denser.
+void ColouredCellKernel::split_colours(int threads) {
+  const auto& colours = grid_.colours();
+  const std::uint32_t n = grid_.per_side();
+  const auto t = static_cast<std::size_t>(threads);
+  colour_split_.assign(colours.size() * (t + 1), 0);
+  auto particles_in_row = [&](std::uint32_t row) { return cell_start_[(row + 1) * n] - cell_start_[row * n]; };
+  for (std::size_t c = 0; c < colours.size(); ++c) {
+    const std::vector<std::uint32_t>& rows = colours[c];
+    std::vector<double> cumulative(rows.size() + 1, 0.0);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const std::uint32_t y = rows[k] % n, z = rows[k] / n;
+      const std::uint32_t row_b = z * n + (y + 1 == n ? 0 : y + 1);
+      cumulative[k + 1] = cumulative[k] + particles_in_row(rows[k]) + 0.25 * particles_in_row(row_b);
+    }
+    std::uint32_t* split = &colour_split_[c * (t + 1)];
+    for (std::size_t thread = 1; thread < t; ++thread) {
+      const double share = cumulative.back() * static_cast<double>(thread) / static_cast<double>(t);
+      split[thread] = static_cast<std::uint32_t>(std::lower_bound(cumulative.begin(), cumulative.end(), share) -
+                                                 cumulative.begin());
+    }
+    split[t] = static_cast<std::uint32_t>(rows.size());
   }
 }
 
@@ -594,10 +626,13 @@ StepSample ColouredCellKernel::step_with() {
       stale_ = !(setup_.skin > 0.0) || max_squared >= half_skin * half_skin;
     }
     if (stale_) rebuild(thread, threads, offset);
-    for (const std::vector<std::uint32_t>& rows : colours) {
-      const auto count = static_cast<std::ptrdiff_t>(rows.size());
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t k = 0; k < count; ++k) process_unit<Model, Sample>(rows[k], offset, scratch);
+    for (std::size_t c = 0; c < colours.size(); ++c) {
+      const std::vector<std::uint32_t>& rows = colours[c];
+      const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
+      for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
+        process_unit<Model, Sample>(rows[k], offset, scratch);
+      }
+#pragma omp barrier
     }
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);

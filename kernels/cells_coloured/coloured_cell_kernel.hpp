@@ -33,15 +33,22 @@
 // at a fractional offset, computed from the shifted interval) never reaches
 // outside its block, and x needs no colouring. Every candidate pair carries the
 // exact image shift of its cell pair; candidates within r0 are then evaluated
-// with the shared minimum_image, as in the oracle, so the per-pair geometry,
-// approach and contact force are bitwise the oracle's (for either orientation:
-// every step is exact under negation).
+// with the shared minimum_image, image_relative_velocity, approach_increment
+// and ContactUpdate, as in the oracle, whichever particle of the pair comes
+// first (each of those steps is exact under negation of the separation).
 //
-// Scheduling. The bases of a colour are split into contiguous halves
-// (schedule(static)), so that the two threads work on rows far apart. Handed
-// out one by one (dynamic), neighbouring bases ran on different cores at the
-// same time and the force cache lines at their block boundaries ping-ponged:
-// 1.55x instead of 1.98x on two cores (N = 10976, phi = 0.6).
+// Scheduling (owner computes). At every rebuild each colour's bases, which
+// run along z, are cut into one contiguous run per thread holding an equal
+// share of the particles (split_colours); the storage is sorted along z too,
+// so a thread traverses about the particles it kicks, which stay in its own
+// cache, and two threads never work on neighbouring bases (whose blocks share
+// force cache lines at their edges). Measured on two cores, N = 10976,
+// phi = 0.6, the 2000-step run from the packing: 1.77x over one core,
+// against 1.61x with dynamic chunks of one z layer and about 1.3x with an
+// equal count of bases per thread (the scene's barely randomised fcc lattice
+// makes alternate cell layers denser). Dealt out one by one (dynamic, 1),
+// neighbouring bases ran on the two cores at once and the cache lines at
+// their block edges ping-ponged: 1.55x instead of 1.98x on a sheared state.
 //
 // Determinism. Colours run in a fixed order, bases of a colour write disjoint
 // particles, and a base processes its pairs in a fixed order; a particle gets
@@ -64,7 +71,6 @@
 // keeps the pairs within r0 (plus a rounding margin) without branching. The
 // pairs of the whole unit are then evaluated in one batch (evaluate_pairs).
 
-#include <array>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -136,7 +142,7 @@ class ColouredCellKernel {
                       UnitScratch& unit, ThreadScratch& scratch);
   void sample_block(std::size_t block);
   void grow_history(const std::vector<cells_coloured::HistoryEntry>& overflow);
-  [[nodiscard]] std::uint32_t next_stamp();
+  void split_colours(int threads);
 
   [[nodiscard]] std::size_t range_begin(int thread, int threads) const noexcept {
     return particles_.id.size() * static_cast<std::size_t>(thread) / static_cast<std::size_t>(threads);
@@ -173,6 +179,7 @@ class ColouredCellKernel {
   std::uint32_t stamp_ = 1;     // stamp of table current_
 
   std::vector<UnitScratch> units_;
+  std::vector<std::uint32_t> colour_split_;  // per colour, threads + 1 bounds into its bases
   std::vector<ThreadScratch> threads_;
   std::vector<StepSample> block_samples_;
   bool stale_ = false;

@@ -1,6 +1,7 @@
 #include "cells_coloured/coloured_grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>

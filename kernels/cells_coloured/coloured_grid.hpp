@@ -24,7 +24,6 @@
 // has colour 0). The colour of a base is (colour of z) * 3 + (colour of y): 4
 // colours for even n, 9 for odd n.
 
-#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -63,7 +62,8 @@ class ColouredGrid {
   }
 
   // Base rows (index z * n + y) of every non-empty colour, in processing order;
-  // within a colour in ascending row index.
+  // within a colour in ascending row index, so a colour's bases in one z layer
+  // are consecutive.
   [[nodiscard]] const std::vector<std::vector<std::uint32_t>>& colours() const noexcept { return colours_; }
 
   // Columns first .. last (unwrapped, may lie outside 0 .. n - 1) of the row
