@@ -21,7 +21,9 @@ template <ContactKernel K>
 constexpr KernelInfo info_of() {
   double tolerance = 1e-12;
   if constexpr (requires { K::crosscheck_tolerance; }) tolerance = K::crosscheck_tolerance;
-  return {K::name, K::description, K::max_threads, tolerance, &make_adapter<K>};
+  std::string_view precision = "double";
+  if constexpr (requires { K::precision; }) precision = K::precision;
+  return {K::name, K::description, K::max_threads, tolerance, precision, contact_events_of<K>(), &make_adapter<K>};
 }
 
 // Explicit list rather than static self-registration: the order is fixed and
@@ -63,7 +65,46 @@ std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& se
                                 std::string(name) + "': it must be between 1 and " +
                                 std::to_string(info.max_threads));
   }
+  if (!implements(info, setup.scheme)) {
+    std::string names;
+    for (const NamedScheme& s : kContactSchemes) {
+      if (!implements(info, s.scheme)) continue;
+      if (!names.empty()) names += ", ";
+      names += s.name;
+    }
+    throw std::invalid_argument("scheme = '" + std::string(to_string(setup.scheme)) + "' is not implemented by kernel '" +
+                                std::string(name) + "': it takes " + names);
+  }
+  check_contact_scheme(setup.model, setup.law, setup.dt, setup.scheme, setup.allow_unstable_scheme);
   return info.make(setup);
+}
+
+std::string kernel_at_precision(std::string_view kernel, std::string_view precision) {
+  if (precision != "double" && precision != "float") {
+    throw std::invalid_argument("precision = '" + std::string(precision) + "' is unknown: choose double or float");
+  }
+  const KernelInfo& info = find_kernel(kernel);
+  if (info.precision == precision) return std::string(kernel);
+  // Twins are named <double kernel>-float.
+  constexpr std::string_view suffix = "-float";
+  const std::string twin = precision == "float" ? std::string(kernel) + std::string(suffix)
+                           : kernel.ends_with(suffix) ? std::string(kernel.substr(0, kernel.size() - suffix.size()))
+                                                      : std::string();
+  for (const auto& other : kKernels) {
+    if (other.name == twin && other.precision == precision) return twin;
+  }
+  std::string with;
+  for (const auto& other : kKernels) {
+    if (other.precision != precision) continue;
+    if (!with.empty()) with += ", ";
+    with += other.name;
+  }
+  throw std::invalid_argument("precision = " + std::string(precision) + " is not available for kernel '" +
+                              std::string(kernel) + "': the kernels in " + std::string(precision) + " are " + with);
+}
+
+bool implements(const KernelInfo& info, const ContactScheme& scheme) noexcept {
+  return (info.contact_events >> static_cast<unsigned>(scheme.events) & 1u) != 0;
 }
 
 }  // namespace shearbench

@@ -64,35 +64,57 @@ bool OracleKernel::neighbours_may_be_stale() const {
                                            setup_.law.contact_distance, setup_.skin);
 }
 
-template <class Features>
+template <class Features, ContactEvents Events>
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  const ContactUpdate<Features::model> update(setup_.law, setup_.dt);
   const double r0 = setup_.law.contact_distance;
+  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt, setup_.scheme.update);
+  const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);
   std::map<PairKey, double> next_history;
   std::fill(force_.begin(), force_.end(), Vec3::Zero());
   for (const PairKey& key : neighbours_) {
     const auto [i, j] = key;
     const Separation sep = nearest_image<Features::sheared>(setup_.box, offset, position_[j] - position_[i]);
     const double r = sep.vector.norm();
-    if (r >= r0) continue;
-    const Vec3 dv = relative_velocity<Features::sheared>(setup_.box, velocity_[i], velocity_[j], sep.image_z);
-    const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
     const auto previous = history_.find(key);
     const bool new_contact = previous == history_.end();
-    const double force = update(new_contact ? 0.0 : previous->second, approach, r0 - r, new_contact);
-    next_history.emplace_hint(next_history.end(), key, force);
+    if (r >= r0 && (Events != ContactEvents::corrected || new_contact)) continue;
+    const Vec3 dv = relative_velocity<Features::sheared>(setup_.box, velocity_[i], velocity_[j], sep.image_z);
+    const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
     const Vec3 normal = sep.vector / r;
-    force_[i] -= force * normal;
-    force_[j] += force * normal;
-    if constexpr (Features::sampled) add_contact_sample(*sample, sep.vector, r, force);
+    double applied;
+    if (r >= r0) {  // corrected events: released during this step
+      applied = ContactUpdate<ContactModel::series>::release_correction(previous->second, approach, r, r0);
+    } else {
+      double force;
+      if constexpr (Features::model == ContactModel::series) {
+        force = series.advance<Events>(new_contact ? 0.0 : previous->second, approach, r0 - r, new_contact);
+        applied = force;
+        if (Events == ContactEvents::corrected && new_contact) applied += series.start_correction(approach, r0 - r);
+      } else {
+        force = parallel(0.0, approach, r0 - r, new_contact);
+        applied = force;
+      }
+      next_history.emplace_hint(next_history.end(), key, force);
+    }
+    force_[i] -= applied * normal;
+    force_[j] += applied * normal;
+    if constexpr (Features::sampled) add_contact_sample(*sample, sep.vector, r, applied);
   }
   counters_.contact_updates += next_history.size();
   history_ = std::move(next_history);
 }
 
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  with_features(setup_.model, setup_.box.shear_rate != 0.0, sample != nullptr,
-                [&]<class Features>() { evaluate_contacts<Features>(offset, sample); });
+  with_features(setup_.model, setup_.box.shear_rate != 0.0, sample != nullptr, [&]<class Features>() {
+    switch (setup_.scheme.events) {
+      case ContactEvents::step:
+        return evaluate_contacts<Features, ContactEvents::step>(offset, sample);
+      case ContactEvents::touch:
+        return evaluate_contacts<Features, ContactEvents::touch>(offset, sample);
+      case ContactEvents::corrected:
+        return evaluate_contacts<Features, ContactEvents::corrected>(offset, sample);
+    }
+  });
 }
 
 void OracleKernel::evaluate_forces() { evaluate_contacts(setup_.box.offset(step_, setup_.dt), nullptr); }

@@ -25,6 +25,7 @@ class OracleKernel {
   static constexpr std::string_view description =
       "serial AoS reference: all-pairs neighbour search, ordered-map force history";
   static constexpr int max_threads = 1;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   explicit OracleKernel(const KernelSetup& setup);
 
@@ -38,7 +39,7 @@ class OracleKernel {
   using PairKey = std::pair<std::uint32_t, std::uint32_t>;
 
   void evaluate_contacts(double offset, StepSample* sample);
-  template <class Features>
+  template <class Features, ContactEvents Events>
   void evaluate_contacts(double offset, StepSample* sample);
   void rebuild_neighbours(double offset);
   [[nodiscard]] bool neighbours_may_be_stale() const;

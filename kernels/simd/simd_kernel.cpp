@@ -186,7 +186,7 @@ SHEARBENCH_SIMD_INLINE void compress_slots(std::uint32_t bits, std::uint32_t q, 
 // and r^2, lane-wise the oracle's operations; the candidates (r^2 below
 // contact_squared_bound) appended, packed, at `count`; the others' history
 // set to "not in contact". Returns the new count.
-template <class D>
+template <ContactEvents Events, class D>
 SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, const ParticleView& p,
                                                       const std::uint32_t* row, const std::uint32_t* partner,
                                                       double* history, std::uint32_t q, SweepScratch& s,
@@ -202,12 +202,17 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   sx -= stdx::nearbyint(sx * k.inverse_side) * k.side;
   sy -= stdx::nearbyint(sy * k.inverse_side) * k.side;
   const D r_squared = sx * sx + sy * sy + sz * sz;
-  const auto candidate = r_squared < k.contact_squared_bound;
+  std::uint32_t bits = bits_below(r_squared, k.contact_squared_bound);
   D h(history + q, stdx::element_aligned);
-  stdx::where(!candidate, h) = kNotInContact;
-  h.copy_to(history + q, stdx::element_aligned);
+  if constexpr (Events == ContactEvents::corrected) {
+    // Pairs in contact last step stay candidates: they may have been released.
+    const auto known = !stdx::isnan(h);
+    for (std::size_t l = 0; l < D::size(); ++l) bits |= static_cast<std::uint32_t>(static_cast<bool>(known[l])) << l;
+  } else {
+    stdx::where(!(r_squared < k.contact_squared_bound), h) = kNotInContact;
+    h.copy_to(history + q, stdx::element_aligned);
+  }
 
-  const std::uint32_t bits = bits_below(r_squared, k.contact_squared_bound);
   compress_slots<D>(bits, q, s.kept.data() + count);
   compress<D>(bits, i, s.row.data() + count);
   compress<D>(bits, j, s.partner.data() + count);
@@ -245,7 +250,7 @@ SHEARBENCH_SIMD_INLINE typename V::mask_type as_mask(const M& mask) {
 // Pass 2 for the V::size() packed candidates from m (the first `lanes` real):
 // image_relative_velocity, approach_increment, the contact law with history
 // (ContactUpdate) and f n, lane-wise the oracle's operations in Real.
-template <ContactModel Model, class V>
+template <ContactModel Model, ContactEvents Events, class V>
 SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
                                                    const RealConstants<typename V::value_type>& kr,
                                                    const ParticleView& p, double* history, SweepScratch& s,
@@ -297,19 +302,35 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   const V dx = stdx::static_simd_cast<V>(sx), dy = stdx::static_simd_cast<V>(sy), dz = stdx::static_simd_cast<V>(sz);
 
   V force;
+  V applied;
   if constexpr (Model == ContactModel::series) {
     const V previous = stdx::static_simd_cast<V>(gather<D>(history, slots));
     const auto new_contact = stdx::isnan(previous);
     V counted = approach;  // fmin(approach, overlap) for a new contact
-    stdx::where(new_contact && overlap < approach, counted) = overlap;
-    V start = previous;
-    stdx::where(new_contact, start) = Real(0);
-    force = start * kr.decay + kr.gain * counted;
+    if constexpr (Events != ContactEvents::step) stdx::where(new_contact && overlap < approach, counted) = overlap;
+    V known = previous;
+    stdx::where(new_contact, known) = Real(0);
+    force = known * kr.decay + kr.gain * counted;
+    applied = force;
+    stdx::where(!in_contact, applied) = Real(0);
+    if constexpr (Events == ContactEvents::corrected) {
+      // ContactUpdate<series>::start_correction and release_correction, lane-wise.
+      const V late = overlap - Real(0.5) * approach;
+      V start = kr.stiffness * late * late / (Real(2) * approach);
+      stdx::where(!(approach > overlap) || !new_contact, start) = Real(0);
+      V theta = (kr.contact_distance - r - approach) / -approach;
+      theta = stdx::clamp(theta, V(Real(0)), V(Real(1)));
+      V release = known * (theta - Real(0.5));
+      stdx::where(!(approach < Real(0)), release) = Real(0);
+      applied += start;
+      stdx::where(!in_contact, applied) = release;
+    }
   } else {
     force = kr.stiffness * overlap + kr.damping_per_step * approach;
+    applied = force;
+    stdx::where(!in_contact, applied) = Real(0);
   }
-  V force_over_distance = force / r;
-  stdx::where(!in_contact, force_over_distance) = Real(0);
+  const V force_over_distance = applied / r;
   stdx::static_simd_cast<D>(force_over_distance * dx).copy_to(s.pair_force_x.data() + m, stdx::element_aligned);
   stdx::static_simd_cast<D>(force_over_distance * dy).copy_to(s.pair_force_y.data() + m, stdx::element_aligned);
   stdx::static_simd_cast<D>(force_over_distance * dz).copy_to(s.pair_force_z.data() + m, stdx::element_aligned);
@@ -324,7 +345,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
 }  // namespace
 
 template <class Real>
-template <ContactModel Model, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sample>
 std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                                 std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
   const std::uint32_t n = end - begin;
@@ -335,8 +356,8 @@ std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const Pa
   // 1. Every entry, whole vectors then a scalar tail.
   constexpr auto kLanes = static_cast<std::uint32_t>(NativeDouble::size());
   std::uint32_t count = 0, q = 0;
-  for (; q + kLanes <= n; q += kLanes) count = separation_batch<NativeDouble>(k, p, row, partner, history, q, s, count);
-  for (; q < n; ++q) count = separation_batch<OneLane<double>>(k, p, row, partner, history, q, s, count);
+  for (; q + kLanes <= n; q += kLanes) count = separation_batch<Events, NativeDouble>(k, p, row, partner, history, q, s, count);
+  for (; q < n; ++q) count = separation_batch<Events, OneLane<double>>(k, p, row, partner, history, q, s, count);
 
   // 2. The candidates, whole vectors; the last one padded with lanes at
   // particle 0 and distance 2 r0 (out of contact, finite arithmetic), whose
@@ -357,7 +378,7 @@ std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const Pa
   const RealConstants<Real> kr(k);
   std::uint32_t contacts = 0;
   for (std::uint32_t m = 0; m < count; m += kRealLanes) {
-    contacts += contact_batch<Model, V>(k, kr, p, history, s, m, std::min(kRealLanes, count - m));
+    contacts += contact_batch<Model, Events, V>(k, kr, p, history, s, m, std::min(kRealLanes, count - m));
   }
   s.contacts = contacts;
   return count;

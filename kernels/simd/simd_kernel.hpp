@@ -42,7 +42,7 @@ namespace simd {
 
 template <class Real>
 struct ExplicitSimdPairs {
-  template <ContactModel Model, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   static std::uint32_t evaluate(const soa::PairConstants& k, const soa::ParticleView& p, const soa::ListView& list,
                                 std::uint32_t begin, std::uint32_t end, soa::SweepScratch& s);
 };
@@ -57,6 +57,7 @@ class SimdKernel {
       "(std::experimental::simd, gathers, compressed contact candidates), OpenMP with deferred cross-range "
       "forces (bitwise identical for 1 and 2 threads)";
   static constexpr int max_threads = 2;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
@@ -77,6 +78,8 @@ class SimdFloatKernel {
  public:
   static constexpr std::string_view name = "simd-float";
   static constexpr double crosscheck_tolerance = 1e-5;  // float pair arithmetic
+  static constexpr std::string_view precision = "float";
+  static constexpr unsigned contact_events = kAllContactEvents;
   static constexpr std::string_view description =
       "as simd, with the contact law and pair forces in float (positions, velocities, minimum image, contact "
       "decision and net forces in double); forces within 2e-6 of the oracle's, relative to the largest";

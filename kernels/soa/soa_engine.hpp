@@ -2,7 +2,7 @@
 // The whole step of a struct-of-arrays kernel around a pair-loop policy:
 //
 //   struct Pairs {
-//     template <ContactModel Model, bool Sample>
+//     template <ContactModel Model, ContactEvents Events, bool Sample>
 //     static std::uint32_t evaluate(const PairConstants&, const ParticleView&, const ListView&,
 //                                   std::uint32_t begin, std::uint32_t end, SweepScratch&);
 //   };
@@ -27,24 +27,37 @@ class SoaEngine : public SoaSystem {
   using SoaSystem::SoaSystem;
 
   StepSample step(bool sample) {
-    if (setup_.model == ContactModel::series) {
-      return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();
-    }
-    return sample ? step_with<ContactModel::parallel, true>() : step_with<ContactModel::parallel, false>();
+    return with_law([&]<ContactModel Model, ContactEvents Events>() {
+      return sample ? step_with<Model, Events, true>() : step_with<Model, Events, false>();
+    });
   }
 
   // Contacts at the current positions (history advanced, net forces), without
   // kick, drift, wrap or rebuild.
   void evaluate_forces() {
-    if (setup_.model == ContactModel::series) {
-      forces_with<ContactModel::series>();
-    } else {
-      forces_with<ContactModel::parallel>();
-    }
+    with_law([&]<ContactModel Model, ContactEvents Events>() { forces_with<Model, Events>(); });
   }
 
  private:
-  template <ContactModel Model, bool Sample>
+  // The run-time model and contact events as template arguments, once per
+  // step. The parallel law has no events to choose (check_contact_scheme).
+  template <class F>
+  decltype(auto) with_law(F&& f) {
+    if (setup_.model == ContactModel::parallel) {
+      return f.template operator()<ContactModel::parallel, ContactEvents::touch>();
+    }
+    switch (setup_.scheme.events) {
+      case ContactEvents::step:
+        return f.template operator()<ContactModel::series, ContactEvents::step>();
+      case ContactEvents::corrected:
+        return f.template operator()<ContactModel::series, ContactEvents::corrected>();
+      case ContactEvents::touch:
+        break;
+    }
+    return f.template operator()<ContactModel::series, ContactEvents::touch>();
+  }
+
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   std::uint64_t evaluate_range(int thread, const PairConstants& constants) {
     clear_deferred(thread);
     SweepScratch& scratch = sweep_scratch_[static_cast<std::size_t>(thread)];
@@ -56,7 +69,7 @@ class SoaEngine : public SoaSystem {
     // the net-force sums); a sweep's scratch stays in L1.
     for (std::size_t sweep_end = last; sweep_end > first;) {
       const std::size_t sweep_begin = std::max(first, (sweep_end - 1) / kSweep * kSweep);
-      const std::uint32_t kept = Pairs::template evaluate<Model, Sample>(
+      const std::uint32_t kept = Pairs::template evaluate<Model, Events, Sample>(
           constants, particles, list, row_start_[sweep_begin], row_start_[sweep_end], scratch);
       contacts += accumulate_sweep<Sample>(thread, sweep_begin, sweep_end, scratch, kept);
       sweep_end = sweep_begin;
@@ -64,7 +77,7 @@ class SoaEngine : public SoaSystem {
     return contacts;
   }
 
-  template <ContactModel Model, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   StepSample step_with() {
     const std::size_t n = size();
     const std::uint64_t next_step = step_ + 1;
@@ -77,7 +90,7 @@ class SoaEngine : public SoaSystem {
       if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
         rebuild_serially(offset, contacts_for_rebuild(), next_step);
       }
-      contacts = evaluate_range<Model, Sample>(0, constants);
+      contacts = evaluate_range<Model, Events, Sample>(0, constants);
       if constexpr (Sample) sample_particles(0);
     } else {
 #pragma omp parallel num_threads(setup_.threads)
@@ -99,7 +112,7 @@ class SoaEngine : public SoaSystem {
           finish_rebuild(next_step);
         }
         const double pairs_start = omp_get_wtime();
-        thread_contacts_[thread] = evaluate_range<Model, Sample>(thread, constants);
+        thread_contacts_[thread] = evaluate_range<Model, Events, Sample>(thread, constants);
         thread_busy_seconds_[thread] += omp_get_wtime() - pairs_start;
 #pragma omp barrier
         apply_deferred(thread);
@@ -117,17 +130,17 @@ class SoaEngine : public SoaSystem {
     return result;
   }
 
-  template <ContactModel Model>
+  template <ContactModel Model, ContactEvents Events>
   void forces_with() {
     const PairConstants constants = pair_constants(setup_.box.offset(step_, setup_.dt));
     std::uint64_t contacts = 0;
     if (setup_.threads == 1) {
-      contacts = evaluate_range<Model, false>(0, constants);
+      contacts = evaluate_range<Model, Events, false>(0, constants);
     } else {
 #pragma omp parallel num_threads(setup_.threads)
       {
         const int thread = omp_get_thread_num();
-        thread_contacts_[thread] = evaluate_range<Model, false>(thread, constants);
+        thread_contacts_[thread] = evaluate_range<Model, Events, false>(thread, constants);
 #pragma omp barrier
         apply_deferred(thread);
       }

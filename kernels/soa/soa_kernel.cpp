@@ -13,7 +13,7 @@
 namespace shearbench {
 namespace soa {
 
-template <ContactModel Model, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sample>
 std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                             std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
   const std::uint32_t n = end - begin;
@@ -49,17 +49,21 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     image_z[q] = kz;
   }
 
-  // 2. The entries that may be in contact, in order. The count advances without
-  // a branch: the in/out test is unpredictable.
+  // 2. The entries that may be in contact, in order (with corrected events,
+  // also those in contact last step: they may have been released). The count
+  // advances without a branch: the in/out test is unpredictable.
   const double bound = k.contact_squared_bound;
   std::uint32_t* __restrict kept = s.kept.data();
   std::uint32_t count = 0;
   for (std::uint32_t q = 0; q < n; ++q) {
     kept[count] = q;
-    count += r_squared[q] < bound ? 1u : 0u;
+    const bool candidate = r_squared[q] < bound || (Events == ContactEvents::corrected && !std::isnan(history[q]));
+    count += candidate ? 1u : 0u;
   }
   constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
-  for (std::uint32_t q = 0; q < n; ++q) history[q] = r_squared[q] < bound ? history[q] : kNotInContact;
+  if constexpr (Events != ContactEvents::corrected) {
+    for (std::uint32_t q = 0; q < n; ++q) history[q] = r_squared[q] < bound ? history[q] : kNotInContact;
+  }
 
   // 3. The kept entries: image_relative_velocity, approach_increment and the
   // contact law (contact_law.hpp), component by component.
@@ -94,19 +98,30 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     const double r_old = std::sqrt(ox * ox + oy * oy + oz * oz);
     const double approach = (ex * (ex - 2.0 * sx) + ey * (ey - 2.0 * sy) + ez * (ez - 2.0 * sz)) / (r_old + r);
     const double overlap = r0 - r;
-    double force;
+    const bool in_contact = r < r0;  // else released, or r^2 within rounding of r0^2
+    double force, applied;
     if constexpr (Model == ContactModel::series) {
       const double previous = history[q];
       const bool new_contact = std::isnan(previous);  // not in contact before
-      const double counted = new_contact ? (approach < overlap ? approach : overlap) : approach;
-      force = (new_contact ? 0.0 : previous) * decay + gain * counted;
+      const bool clip = Events != ContactEvents::step && new_contact && overlap < approach;
+      force = (new_contact ? 0.0 : previous) * decay + gain * (clip ? overlap : approach);
+      applied = in_contact ? force : 0.0;
+      if constexpr (Events == ContactEvents::corrected) {
+        // ContactUpdate<series>::start_correction and release_correction, as selects.
+        const double late = overlap - 0.5 * approach;
+        const double start = approach > overlap ? stiffness * late * late / (2.0 * approach) : 0.0;
+        double theta = (r0 - r - approach) / -approach;
+        theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
+        const double release = approach < 0.0 ? previous * (theta - 0.5) : 0.0;
+        applied = in_contact ? force + (new_contact ? start : 0.0) : (new_contact ? 0.0 : release);
+      }
     } else {
       force = stiffness * overlap + damping * approach;
+      applied = in_contact ? force : 0.0;
     }
-    const bool in_contact = r < r0;  // else r^2 was within rounding of r0^2
     contacts += in_contact ? 1u : 0u;
     history[q] = in_contact ? force : kNotInContact;
-    const double force_over_distance = in_contact ? force / r : 0.0;
+    const double force_over_distance = applied / r;
     fx[m] = force_over_distance * sx;
     fy[m] = force_over_distance * sy;
     fz[m] = force_over_distance * sz;

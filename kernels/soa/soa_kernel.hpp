@@ -27,7 +27,7 @@ namespace shearbench {
 namespace soa {
 
 struct AutoVectorisedPairs {
-  template <ContactModel Model, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   static std::uint32_t evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                 std::uint32_t begin, std::uint32_t end, SweepScratch& s);
 };
@@ -42,6 +42,7 @@ class SoaKernel {
       "compiler-vectorised pair loop, OpenMP with deferred cross-range forces (bitwise identical for 1 and 2 "
       "threads)";
   static constexpr int max_threads = 2;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).

@@ -138,7 +138,7 @@ PairConstants SoaSystem::pair_constants(double offset) const {
   k.contact_distance = setup_.law.contact_distance;
   k.contact_squared_bound = k.contact_distance * k.contact_distance * (1.0 + 1e-12);
   k.contact_squared_sure = k.contact_distance * k.contact_distance * (1.0 - 1e-12);
-  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt);
+  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt, setup_.scheme.update);
   k.decay = series.decay;
   k.gain = series.gain;
   const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);

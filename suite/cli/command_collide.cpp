@@ -12,12 +12,14 @@
 #include "commands.hpp"
 #include "json_output.hpp"
 #include "model_option.hpp"
+#include "scheme_option.hpp"
 
 namespace shearbench::cli {
 
 void add_collide_command(CLI::App& app) {
   struct Options {
     CollisionSetup setup;
+    std::string precision = "double";
     bool json = false;
   };
   auto options = std::make_shared<Options>();
@@ -30,8 +32,13 @@ void add_collide_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--phase", options->setup.phase, "Where within a step the first touch falls, in [0, 1)")
       ->capture_default_str();
+  add_scheme_option(*command, options->setup.scheme);
+  add_precision_option(*command, options->precision);
+  command->add_flag("--allow-unstable", options->setup.allow_unstable_scheme,
+                    "Run explicit Euler even where dt > 2 T_r makes it unstable");
   command->add_flag("--json", options->json, "Print one JSON object");
   command->callback([options] {
+    options->setup.kernel = kernel_at_precision(options->setup.kernel, options->precision);
     const CollisionSetup& setup = options->setup;
     const CollisionMeasurement simulated = simulate_collision(setup);
     const auto analytic = setup.model == ContactModel::series ? reference::series_collision(setup.ratio)
@@ -44,7 +51,8 @@ void add_collide_command(CLI::App& app) {
           {"units", "time in T_n = sqrt(m/K); speeds relative"},
           {"parameters",
            {{"ratio", setup.ratio}, {"dt", setup.dt}, {"model", to_string(setup.model)}, {"kernel", setup.kernel},
-            {"phase", setup.phase}, {"approach_speed", simulated.approach_speed}}},
+            {"phase", setup.phase}, {"scheme", to_string(setup.scheme)}, {"precision", options->precision},
+            {"approach_speed", simulated.approach_speed}}},
           {"critical_ratio", critical},
           {"analytic", outcome_json(analytic.contact_time, analytic.restitution)},
           {"simulated", [&] {
@@ -57,8 +65,8 @@ void add_collide_command(CLI::App& app) {
       return;
     }
     auto show = [](const std::optional<double>& t) { return t ? fmt::format("{:.10g}", *t) : std::string("sticks"); };
-    fmt::print("{} model, T_n/T_r = {}, dt = {} T_n, kernel {}\n", to_string(setup.model), setup.ratio, setup.dt,
-               setup.kernel);
+    fmt::print("{} model, T_n/T_r = {}, dt = {} T_n, phase {}, scheme {}, kernel {}\n", to_string(setup.model),
+               setup.ratio, setup.dt, setup.phase, to_string(setup.scheme), setup.kernel);
     fmt::print("  analytic : T_c/T_n = {:<16}  e = {:.10g}\n", show(analytic.contact_time), analytic.restitution);
     fmt::print("  simulated: T_c/T_n = {:<16}  e = {:.10g}\n", show(simulated.contact_time), simulated.restitution);
   });

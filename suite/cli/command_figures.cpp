@@ -50,7 +50,7 @@ void simulate_kernel(std::string_view kernel, ContactModel model, Figures& figur
   for (const double dt : kPointSteps) {
     for (const double ratio : point_ratios(model)) {
       const auto exact = analytic(model, ratio);
-      const auto run = simulate_collision({model, ratio, dt, 0.0, std::string(kernel)});
+      const auto run = simulate_collision({.model = model, .ratio = ratio, .dt = dt, .kernel = std::string(kernel)});
       figures.simulated += fmt::format("{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g}\n", kernel, to_string(model), dt,
                                        ratio, exact.contact_time.value_or(NAN), run.contact_time.value_or(NAN),
                                        exact.restitution, run.restitution);
@@ -62,7 +62,7 @@ void simulate_kernel(std::string_view kernel, ContactModel model, Figures& figur
     const auto exact = analytic(model, ratio);
     std::vector<double> steps, time_errors, restitution_errors;
     for (const double dt : kConvergenceSteps) {
-      const auto run = simulate_collision({model, ratio, dt, 0.0, std::string(kernel)});
+      const auto run = simulate_collision({.model = model, .ratio = ratio, .dt = dt, .kernel = std::string(kernel)});
       const double time_error = run.contact_time.value_or(NAN) / *exact.contact_time - 1.0;
       const double restitution_error = run.restitution / exact.restitution - 1.0;
       figures.convergence += fmt::format("{},{},{},{},{:.6e},{:.6e}\n", kernel, to_string(model), ratio, dt,

@@ -37,6 +37,8 @@ CollisionMeasurement simulate_collision(const CollisionSetup& setup) {
   kernel_setup.dt = setup.dt;
   kernel_setup.box = {side, 0.0};
   kernel_setup.skin = setup.skin;
+  kernel_setup.scheme = setup.scheme;
+  kernel_setup.allow_unstable_scheme = setup.allow_unstable_scheme;
   auto kernel = make_kernel(setup.kernel, kernel_setup);
 
   // The collision is linear, so the outcome does not depend on the speed; keep
@@ -70,7 +72,12 @@ CollisionMeasurement simulate_collision(const CollisionSetup& setup) {
     } else if (touch_time && now >= r0) {
       const double release = step_start + setup.dt * (r0 - previous) / (now - previous);
       result.contact_time = release - *touch_time;
-      const Vec3 normal = (state.position[1] - state.position[0]) / now;
+      // Corrected events apply the release correction at the next kick: take
+      // the rebound velocity after it (for the other schemes no force acts).
+      kernel->step(false);
+      kernel->save(state);
+      const Vec3 separation = state.position[1] - state.position[0];
+      const Vec3 normal = separation / separation.norm();
       result.restitution = (state.velocity[1] - state.velocity[0]).dot(normal) / approach_speed;
       result.steps = step;
       break;

@@ -24,6 +24,8 @@ namespace shearbench {
 struct KernelSetup {
   ContactModel model = ContactModel::series;
   ContactLaw law;
+  ContactScheme scheme = kPlainScheme;  // how the series law is integrated (contact_scheme.hpp)
+  bool allow_unstable_scheme = false;  // skip the Euler stability refusal (tests only)
   double mass = 1.0;        // m [m]
   double dt = 0.02;         // time step [T_n]
   LeesEdwardsBox box;
@@ -52,6 +54,22 @@ concept ContactKernel =
       { kernel.step(sample) } -> std::same_as<StepSample>;  // sample fields filled only if asked
       { const_kernel.counters() } -> std::same_as<KernelCounters>;
     };
+
+// Which ContactEvents a kernel implements, as a bit set of 1 << events. A
+// kernel without K::contact_events implements `touch` only; every kernel takes
+// both force updates (they differ in coefficients, not in work).
+template <class K>
+[[nodiscard]] constexpr unsigned contact_events_of() {
+  if constexpr (requires { K::contact_events; }) {
+    return K::contact_events;
+  } else {
+    return 1u << static_cast<unsigned>(ContactEvents::touch);
+  }
+}
+
+inline constexpr unsigned kAllContactEvents = (1u << static_cast<unsigned>(ContactEvents::step)) |
+                                              (1u << static_cast<unsigned>(ContactEvents::touch)) |
+                                              (1u << static_cast<unsigned>(ContactEvents::corrected));
 
 // Optional, for the force-only benchmark: evaluate the contacts at the current
 // positions (contact law, history update, net forces) without kick, drift, wrap

@@ -17,15 +17,25 @@ struct KernelInfo {
   // Largest relative difference from the oracle after one step that the
   // kernel's arithmetic allows (K::crosscheck_tolerance, default 1e-12 for double).
   double crosscheck_tolerance;
+  std::string_view precision;  // of the pair arithmetic: "double" or "float" (K::precision)
+  unsigned contact_events;  // bit set of the ContactEvents it implements (contact_events_of)
   std::unique_ptr<Kernel> (*make)(const KernelSetup&);
 };
 
 [[nodiscard]] std::span<const KernelInfo> registered_kernels() noexcept;
 
-// Throws std::invalid_argument naming the kernel and listing the known ones, or
-// naming the thread count and the kernel's limit.
+// Throws std::invalid_argument naming the kernel and listing the known ones,
+// naming the thread count and the kernel's limit, or naming a scheme the
+// kernel does not implement or the step cannot use (check_contact_scheme).
 [[nodiscard]] const KernelInfo& find_kernel(std::string_view name);
 [[nodiscard]] std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& setup);
+
+[[nodiscard]] bool implements(const KernelInfo& info, const ContactScheme& scheme) noexcept;
+
+// The registered kernel that runs `kernel`'s layout at `precision` ("double" or
+// "float"): the kernel itself, or its float twin (simd -> simd-float). Throws
+// std::invalid_argument naming the value and the kernels that have it.
+[[nodiscard]] std::string kernel_at_precision(std::string_view kernel, std::string_view precision);
 
 // "oracle, aos, ..." for messages and --help.
 [[nodiscard]] std::string kernel_names();

@@ -19,6 +19,8 @@ struct CollisionSetup {
   std::string kernel = "oracle";
   double skin = 0.3;
   double max_time = 60.0;    // [T_n]; a pair still in contact then is reported as stuck
+  ContactScheme scheme = kPlainScheme;  // integration of the series law (contact_scheme.hpp)
+  bool allow_unstable_scheme = false;  // run explicit Euler beyond dt = 2 T_r anyway
 };
 
 struct CollisionMeasurement {

@@ -12,7 +12,12 @@
 // conserves the leapfrog shadow energy.
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <string_view>
+
+#include <shearbench/physics/contact_scheme.hpp>
 
 namespace shearbench {
 
@@ -39,32 +44,74 @@ struct ContactLaw {
 template <ContactModel Model>
 struct ContactUpdate;
 
-// Series model: exact solution of df/dt = K s/dt - f/T_r over the step with the
-// approach rate s/dt held constant:
-//   f(t+dt) = f(t) e^{-h} + K s (1 - e^{-h}) / h,   h = dt / T_r.
-// Second order in dt, stable for any dt / T_r.
+// Series model, by default the exact solution of df/dt = K s/dt - f/T_r over
+// the step with the approach rate s/dt held constant:
+//   f(t+dt) = f(t) e^{-h} + K s (1 - e^{-h}) / h,   h = dt / T_r,
+// second order in dt and stable for any dt / T_r; or explicit Euler,
+//   f(t+dt) = f(t) (1 - h) + K s,
+// first order and unstable for h > 2 (contact_scheme.hpp). Both are one
+// multiply-add per contact with coefficients fixed for the run.
 template <>
 struct ContactUpdate<ContactModel::series> {
-  double decay;  // e^{-h}
-  double gain;   // K (1 - e^{-h}) / h, -> K as h -> 0
+  double decay;      // e^{-h}, or 1 - h for Euler
+  double gain;       // K (1 - e^{-h}) / h -> K as h -> 0, or K for Euler
+  double stiffness;  // K, the initial slope K v_n of f at first touch
 
-  ContactUpdate(const ContactLaw& law, double dt) {
+  ContactUpdate(const ContactLaw& law, double dt, ForceUpdate update = ForceUpdate::exponential)
+      : stiffness(law.stiffness) {
     const double h = dt / law.relaxation_time();  // 0 when T_r is infinite
-    decay = std::exp(-h);
-    gain = h > 0.0 ? -law.stiffness * std::expm1(-h) / h : law.stiffness;
+    if (update == ForceUpdate::euler) {
+      decay = 1.0 - h;
+      gain = law.stiffness;
+    } else {
+      decay = std::exp(-h);
+      gain = h > 0.0 ? -law.stiffness * std::expm1(-h) / h : law.stiffness;
+    }
   }
 
   // force: history at the start of the step (0 for a new contact); approach:
-  // closing distance during the step; overlap: r0 - r at the end. A new contact
-  // only counts the approach made after first touch (at most the overlap): the
-  // spring part of its force is then exact, and the dashpot's relaxation during
-  // the part of the step spent in contact is approximated by a whole step's.
-  [[nodiscard]] double operator()(double force, double approach, double overlap,
-                                  bool new_contact) const noexcept {
+  // closing distance during the step; overlap: r0 - r at the end. Unless the
+  // events are `step`, a new contact only counts the approach made after first
+  // touch (at most the overlap): the spring part of its force is then exact,
+  // and the dashpot's relaxation during the part of the step spent in contact
+  // is approximated by a whole step's (an O(dt^2) error of f).
+  template <ContactEvents Events = ContactEvents::touch>
+  [[nodiscard]] double advance(double force, double approach, double overlap, bool new_contact) const noexcept {
     // A plain comparison, not std::fmin: that is a library call without
     // -ffinite-math-only and would keep the contact law from vectorising.
-    if (new_contact && overlap < approach) approach = overlap;
+    if (Events != ContactEvents::step && new_contact && overlap < approach) approach = overlap;
     return force * decay + gain * approach;
+  }
+
+  [[nodiscard]] double operator()(double force, double approach, double overlap, bool new_contact) const noexcept {
+    return advance<ContactEvents::touch>(force, approach, overlap, new_contact);
+  }
+
+  // Corrected events, first touch. The pair touched a fraction phi = overlap/s
+  // of the step ago (a = phi dt before t_n), with f rising at K v_n from 0. The
+  // midpoint impulses f(t_{n-1}) dt = 0 and f(t_n) dt miss the integral of f
+  // over the contact by (K v_n / 2) (a - dt/2)^2 whether the touch fell in the
+  // cell of t_{n-1} or of t_n. Added to the force of this kick (not to the
+  // history), that is K s (phi - 1/2)^2 / 2 = K (overlap - s/2)^2 / (2 s).
+  // Zero unless the pair closed from outside r0 during this step (s > overlap).
+  [[nodiscard]] double start_correction(double approach, double overlap) const noexcept {
+    const double late = overlap - 0.5 * approach;
+    return approach > overlap ? stiffness * late * late / (2.0 * approach) : 0.0;
+  }
+
+  // Corrected events, release. The pair was in contact at t_n with force
+  // `previous` and is beyond r0 at t_{n+1}: it crossed r0 a fraction
+  // theta = (r0 - r_n) / (r_{n+1} - r_n) into the step (r_n = r + s, s < 0).
+  // The kick at t_n applied previous dt for [t_n - dt/2, t_n + dt/2]; the
+  // contact only lasted until t_n + theta dt. The jump of f to 0 at release
+  // makes that an O(dt) impulse error; this force, applied at the next kick,
+  // removes it: previous (theta - 1/2). Zero when the pair was not separating.
+  [[nodiscard]] static double release_correction(double previous, double approach, double r,
+                                                 double contact_distance) noexcept {
+    if (!(approach < 0.0)) return 0.0;
+    double theta = (contact_distance - r - approach) / -approach;
+    theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
+    return previous * (theta - 0.5);
   }
 };
 
@@ -84,5 +131,29 @@ struct ContactUpdate<ContactModel::parallel> {
     return stiffness * overlap + damping_per_step * approach;
   }
 };
+
+// Refuses a scheme the model or the step cannot use: the event and update
+// choices apply to the series law only (the parallel law has no force history
+// to integrate), and explicit Euler's decay factor 1 - dt/T_r has modulus above
+// 1 when dt > 2 T_r, so the force would grow without bound. Pass
+// allow_unstable to run it anyway (the stability tests do, on purpose).
+inline void check_contact_scheme(ContactModel model, const ContactLaw& law, double dt, const ContactScheme& scheme,
+                                 bool allow_unstable = false) {
+  if (model == ContactModel::parallel && !(scheme == kPlainScheme)) {
+    throw std::invalid_argument("scheme = '" + std::string(to_string(scheme)) +
+                                "' applies to the series model only: the parallel model takes '" +
+                                std::string(to_string(kPlainScheme)) + "'");
+  }
+  const double relaxation_time = law.relaxation_time();
+  if (scheme.update == ForceUpdate::euler && dt > 2.0 * relaxation_time && !allow_unstable) {
+    char message[320];
+    std::snprintf(message, sizeof message,
+                  "scheme = '%s' is unstable at dt = %.6g T_n with T_r = %.6g T_n (dt/T_r = %.6g): explicit Euler "
+                  "on df/dt needs dt <= 2 T_r = %.6g T_n; use an exp-* scheme, which is stable for any dt/T_r",
+                  std::string(to_string(scheme)).c_str(), dt, relaxation_time, dt / relaxation_time,
+                  2.0 * relaxation_time);
+    throw std::invalid_argument(message);
+  }
+}
 
 }  // namespace shearbench
