@@ -274,37 +274,76 @@ TEST_P(KernelCrosscheck, OneStepMatchesTheOracleToRoundOff) {
   }
 }
 
+// Steps the oracle and `kernel` side by side from the same state, comparing
+// them every 20 steps with a tolerance that grows with time.
+void expect_trajectory_follows_the_oracle(const KernelSetup& setup, const SystemState& start, Kernel& kernel,
+                                          double tolerance, int steps) {
+  auto oracle = make_kernel("oracle", setup);
+  oracle->load(start);
+  kernel.load(start);
+  constexpr int kEvery = 20;
+  for (int s = 1; s <= steps; ++s) {
+    const bool sampled = s % kEvery == 0;
+    const StepSample so = oracle->step(sampled);
+    const StepSample sk = kernel.step(sampled);
+    if (!sampled) continue;
+    SCOPED_TRACE("step " + std::to_string(s));
+    const double bound = growing_tolerance(tolerance, s);
+    SystemState o, k;
+    oracle->save(o);
+    kernel.save(k);
+    const double offset = setup.box.offset(o.step, setup.dt);
+    EXPECT_LE(position_difference(setup.box, offset, o, k), bound);
+    EXPECT_LE(normwise_difference(peculiar_velocities(setup.box, o), peculiar_velocities(setup.box, k)), bound);
+    const ContactComparison cc = compare_contacts(o, k, bound);
+    EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch;
+    EXPECT_LE(cc.force_difference, bound);
+    EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), bound);
+    EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), bound);
+    if (::testing::Test::HasFailure()) return;
+  }
+}
+
 TEST_P(KernelCrosscheck, ShortShearedTrajectoryFollowsTheOracle) {
   for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
     SCOPED_TRACE(std::string(to_string(model)));
     const Prepared p = prepare(500, 0.55, model, 0);
-    auto oracle = make_kernel("oracle", p.setup);
     auto kernel = make(p.setup);
-    oracle->load(p.state);
-    kernel->load(p.state);
-    constexpr int kSteps = 400, kEvery = 20;
-    for (int s = 1; s <= kSteps; ++s) {
-      const bool sampled = s % kEvery == 0;
-      const StepSample so = oracle->step(sampled);
-      const StepSample sk = kernel->step(sampled);
-      if (!sampled) continue;
-      SCOPED_TRACE("step " + std::to_string(s));
-      const double bound = growing_tolerance(tolerance(), s);
-      SystemState o, k;
-      oracle->save(o);
-      kernel->save(k);
-      const double offset = p.setup.box.offset(o.step, p.setup.dt);
-      EXPECT_LE(position_difference(p.setup.box, offset, o, k), bound);
-      EXPECT_LE(normwise_difference(peculiar_velocities(p.setup.box, o), peculiar_velocities(p.setup.box, k)), bound);
-      const ContactComparison cc = compare_contacts(o, k, bound);
-      EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch;
-      EXPECT_LE(cc.force_difference, bound);
-      EXPECT_LE(matrix_difference(so.contact_virial, sk.contact_virial), bound);
-      EXPECT_LE(matrix_difference(so.kinetic, sk.kinetic), bound);
-      if (::testing::Test::HasFailure()) return;
-    }
+    expect_trajectory_follows_the_oracle(p.setup, p.state, *kernel, tolerance(), 400);
     EXPECT_GT(kernel->counters().rebuilds, 1u) << "the trajectory should cross list rebuilds";
   }
+}
+
+// Every contact scheme the kernel implements, over a trajectory in which many
+// contacts start and end (the corrected events act only then); the others are
+// refused by name.
+TEST_P(KernelCrosscheck, EveryContactSchemeItImplementsFollowsTheOracle) {
+  const KernelInfo& info = find_kernel(GetParam().name);
+  Prepared p = prepare(500, 0.55, ContactModel::series, 0);
+  p.setup.law.dashpot = 1.0 / 0.45;  // T_n/T_r = 0.45: a large tension at release
+  int implemented = 0;
+  for (const NamedScheme& named : kContactSchemes) {
+    SCOPED_TRACE(std::string(named.name));
+    KernelSetup setup = p.setup;
+    setup.scheme = named.scheme;
+    if (!implements(info, named.scheme)) {
+      EXPECT_THROW(
+          {
+            try {
+              (void)make(setup);
+            } catch (const std::invalid_argument& e) {
+              EXPECT_NE(std::string(e.what()).find("is not implemented by kernel"), std::string::npos) << e.what();
+              throw;
+            }
+          },
+          std::invalid_argument);
+      continue;
+    }
+    ++implemented;
+    auto kernel = make(setup);
+    expect_trajectory_follows_the_oracle(setup, p.state, *kernel, tolerance(), 120);
+  }
+  EXPECT_GE(implemented, 2) << "every kernel takes both force updates of the plain events";
 }
 
 // Contacts of the series model last about 110 steps here; with a skin of 0.02

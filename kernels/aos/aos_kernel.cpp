@@ -285,7 +285,13 @@ double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double of
 
 template <ContactModel Model, bool Sample>
 std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
-  const ContactUpdate<Model> update(setup_.law, setup_.dt);
+  const auto update = [&] {
+    if constexpr (Model == ContactModel::series) {
+      return ContactUpdate<Model>(setup_.law, setup_.dt, setup_.scheme.update);
+    } else {
+      return ContactUpdate<Model>(setup_.law, setup_.dt);
+    }
+  }();
   const LeesEdwardsBox box = setup_.box;
   const double dt = setup_.dt;
   const double r0 = setup_.law.contact_distance;

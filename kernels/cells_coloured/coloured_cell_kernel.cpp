@@ -50,7 +50,7 @@ void ColouredCellKernel::Particles::resize(std::size_t n) {
 
 ColouredCellKernel::ColouredCellKernel(const KernelSetup& setup)
     : setup_(checked(setup)),
-      series_update_(setup.law, setup.dt),
+      series_update_(setup.law, setup.dt, setup.scheme.update),
       parallel_update_(setup.law, setup.dt),
       grid_(setup.box, setup.law.contact_distance + setup.skin),
       units_(grid_.row_count()),

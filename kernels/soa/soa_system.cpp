@@ -526,12 +526,12 @@ std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, s
       deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, px, py, pz});
     }
     if constexpr (Sample) {
-      if (!std::isnan(history_[row_start_[sweep_begin] + scratch.kept[k]])) {
-        // add_contact_sample: (f / r) d d^T = (f n) d^T.
-        const Vec3 pair_force(px, py, pz);
-        const Vec3 d(scratch.separation_x[k], scratch.separation_y[k], scratch.separation_z[k]);
-        block_samples_[i / kBlock].contact_virial.noalias() += pair_force * d.transpose();
-      }
+      // add_contact_sample: (f / r) d d^T = (f n) d^T. Every kept pair: one
+      // out of contact has a zero force (adds exact zeros) unless it carries
+      // the release correction of corrected events, which the oracle samples.
+      const Vec3 pair_force(px, py, pz);
+      const Vec3 d(scratch.separation_x[k], scratch.separation_y[k], scratch.separation_z[k]);
+      block_samples_[i / kBlock].contact_virial.noalias() += pair_force * d.transpose();
     }
   }
   return scratch.contacts;
