@@ -1,6 +1,7 @@
 add_library(shearbench_suite
   src/atomic_file.cpp
   src/checkpoint_format.cpp
+  src/accuracy_study.cpp
   src/collision.cpp
   src/convergence.cpp
   src/lammps_export.cpp

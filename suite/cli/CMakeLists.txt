@@ -1,5 +1,6 @@
 add_executable(shearbench
   main.cpp
+  command_accuracy.cpp
   command_collide.cpp
   command_crosscheck.cpp
   command_curves.cpp

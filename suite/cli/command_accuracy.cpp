@@ -1,0 +1,140 @@
+// `shearbench accuracy`: the binary-collision half of the speed-versus-accuracy
+// study -- errors of e and T_c for every contact scheme and precision against
+// dt, T_n/T_r and the touch phase, with observed orders (CSV). The cost half is
+// the benchmark's --schemes mode; scripts/accuracy_report.py joins the two.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <tuple>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include <shearbench/suite/accuracy_study.hpp>
+#include <shearbench/suite/atomic_file.hpp>
+#include <shearbench/suite/convergence.hpp>
+#include <shearbench/suite/validate.hpp>
+
+#include "commands.hpp"
+
+namespace shearbench::cli {
+namespace {
+
+// Steps of the asymptotic range the orders are fitted over, and the error
+// below which a point is at the precision's round-off floor and left out.
+constexpr double kFitLargestStep = 0.05;
+double round_off_floor(const std::string& precision) { return precision == "float" ? 1e-6 : 1e-12; }
+
+// Least-squares order of errors against dt over the fit range, NaN with fewer
+// than three usable points.
+double fitted_order(const std::vector<std::pair<double, double>>& dt_error, const std::string& precision) {
+  std::vector<double> steps, errors;
+  for (const auto& [dt, error] : dt_error) {
+    if (dt <= kFitLargestStep && error > round_off_floor(precision)) {
+      steps.push_back(dt);
+      errors.push_back(error);
+    }
+  }
+  return steps.size() >= 3 ? observed_order(steps, errors) : NAN;
+}
+
+std::string format_order(double order) { return std::isnan(order) ? "nan" : fmt::format("{:.3f}", order); }
+
+}  // namespace
+
+void add_accuracy_command(CLI::App& app) {
+  struct Options {
+    std::string out = "results";
+    AccuracyGrid grid;
+    double goal_ratio = 0.5;  // the goal's range is T_n/T_r in [0, goal_ratio]
+  };
+  auto options = std::make_shared<Options>();
+  auto* command = app.add_subcommand(
+      "accuracy", "Errors of e and T_c of the binary collision for every contact scheme and precision, against dt, "
+                  "T_n/T_r and the touch phase (mean and worst over random phases), with observed orders (CSV)");
+  command->add_option("--out", options->out, "Output folder")->capture_default_str();
+  command->add_option("--phases", options->grid.phases, "Random touch phases per point, >= 1")
+      ->capture_default_str();
+  command->add_option("--seed", options->grid.seed, "Seed of the phases")->capture_default_str();
+  command->add_option("--ratios", options->grid.ratios, "T_n/T_r values, each in [0, 0.54]");
+  command->add_option("--steps", options->grid.steps, "dt/T_n values, each in (0, 0.1]");
+  command->callback([options] {
+    for (const double r : options->grid.ratios) require_range("ratio T_n/T_r", r, 0.0, 0.54);
+    for (const double dt : options->grid.steps) require_range("time step dt", dt, 0.0, 0.1, /*lower_open=*/true);
+    require_range("phases", options->grid.phases, 1.0, 100000.0);
+    const std::vector<AccuracyPoint> points = run_accuracy_study(options->grid, "oracle", "simd-float");
+
+    std::string table = "scheme,precision,kernel,ratio,dt,restitution_error_mean,restitution_error_worst,"
+                        "contact_time_error_mean,contact_time_error_worst\n";
+    using Key = std::tuple<std::string, std::string>;  // scheme, precision
+    std::map<Key, std::map<double, std::vector<const AccuracyPoint*>>> by_ratio;
+    std::map<Key, std::map<double, AccuracyPoint>> by_step;  // worst and mean over ratios <= goal
+    for (const AccuracyPoint& p : points) {
+      table += fmt::format("{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e}\n", p.scheme, p.precision, p.kernel, p.ratio,
+                           p.dt, p.restitution_error_mean, p.restitution_error_worst, p.contact_time_error_mean,
+                           p.contact_time_error_worst);
+      const Key key{p.scheme, p.precision};
+      by_ratio[key][p.ratio].push_back(&p);
+      if (p.ratio > options->goal_ratio) continue;
+      AccuracyPoint& worst = by_step[key][p.dt];
+      worst.scheme = p.scheme;
+      worst.precision = p.precision;
+      worst.dt = p.dt;
+      worst.restitution_error_worst = std::max(worst.restitution_error_worst, p.restitution_error_worst);
+      worst.restitution_error_mean = std::max(worst.restitution_error_mean, p.restitution_error_mean);
+      worst.contact_time_error_worst = std::max(worst.contact_time_error_worst, p.contact_time_error_worst);
+    }
+
+    std::string orders = "scheme,precision,ratio,restitution_order_worst,restitution_order_mean,"
+                         "contact_time_order_worst\n";
+    for (const auto& [key, ratios] : by_ratio) {
+      for (const auto& [ratio, row] : ratios) {
+        std::vector<std::pair<double, double>> e_worst, e_mean, t_worst;
+        for (const AccuracyPoint* p : row) {
+          e_worst.emplace_back(p->dt, p->restitution_error_worst);
+          e_mean.emplace_back(p->dt, p->restitution_error_mean);
+          t_worst.emplace_back(p->dt, p->contact_time_error_worst);
+        }
+        const auto& [scheme, precision] = key;
+        orders += fmt::format("{},{},{},{},{},{}\n", scheme, precision, ratio,
+                              format_order(fitted_order(e_worst, precision)),
+                              format_order(fitted_order(e_mean, precision)),
+                              format_order(fitted_order(t_worst, precision)));
+      }
+    }
+
+    std::string steps = fmt::format(
+        "scheme,precision,dt,restitution_error_worst,restitution_error_mean_worst_ratio,contact_time_error_worst"
+        "  # over T_n/T_r in [0, {}] and all phases\n",
+        options->goal_ratio);
+    std::string summary;
+    for (const auto& [key, row] : by_step) {
+      std::vector<std::pair<double, double>> e_worst;
+      for (const auto& [dt, p] : row) {
+        steps += fmt::format("{},{},{},{:.6e},{:.6e},{:.6e}\n", p.scheme, p.precision, dt, p.restitution_error_worst,
+                             p.restitution_error_mean, p.contact_time_error_worst);
+        e_worst.emplace_back(dt, p.restitution_error_worst);
+      }
+      const auto& [scheme, precision] = key;
+      const auto at50 = row.find(0.02);
+      summary += fmt::format("  {:<12} {:<7} worst e error at dt = T_n/50: {:>9}   order of the worst e error {:>6}\n",
+                             scheme, precision,
+                             at50 == row.end() ? std::string("-")
+                                               : fmt::format("{:.2e}", at50->second.restitution_error_worst),
+                             format_order(fitted_order(e_worst, precision)));
+    }
+
+    const std::filesystem::path dir = options->out;
+    std::filesystem::create_directories(dir);
+    write_file_atomically(dir / "accuracy_collisions.csv", table);
+    write_file_atomically(dir / "accuracy_orders.csv", orders);
+    write_file_atomically(dir / "accuracy_by_step.csv", steps);
+    fmt::print("binary collisions, {} phases a point, T_n/T_r in [0, {}], orders fitted over dt <= {} T_n:\n{}",
+               options->grid.phases, options->goal_ratio, kFitLargestStep, summary);
+  });
+}
+
+}  // namespace shearbench::cli
