@@ -129,6 +129,22 @@ SHEARBENCH_SIMD_INLINE std::uint32_t bits_below(const D& value, double bound) {
   }
 }
 
+// Bit l set where value[l] is not NaN (a pair with a force history).
+template <class D>
+SHEARBENCH_SIMD_INLINE std::uint32_t bits_known(const D& value) {
+  if constexpr (kAvx512Doubles<D>) {
+#if defined(__AVX512F__)
+    const auto v = static_cast<__m512d>(value);
+    return _mm512_cmp_pd_mask(v, v, _CMP_ORD_Q);
+#endif
+  } else {
+    const auto known = !stdx::isnan(value);
+    std::uint32_t bits = 0;
+    for (std::size_t l = 0; l < D::size(); ++l) bits |= static_cast<std::uint32_t>(static_cast<bool>(known[l])) << l;
+    return bits;
+  }
+}
+
 // The lanes whose bit is set, packed to the front of out; whole vectors are
 // stored (the scratch arrays have room past the end).
 template <class D>
@@ -206,8 +222,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   D h(history + q, stdx::element_aligned);
   if constexpr (Events == ContactEvents::corrected) {
     // Pairs in contact last step stay candidates: they may have been released.
-    const auto known = !stdx::isnan(h);
-    for (std::size_t l = 0; l < D::size(); ++l) bits |= static_cast<std::uint32_t>(static_cast<bool>(known[l])) << l;
+    bits |= bits_known(h);
   } else {
     stdx::where(!(r_squared < k.contact_squared_bound), h) = kNotInContact;
     h.copy_to(history + q, stdx::element_aligned);

@@ -57,8 +57,10 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
   std::uint32_t count = 0;
   for (std::uint32_t q = 0; q < n; ++q) {
     kept[count] = q;
-    const bool candidate = r_squared[q] < bound || (Events == ContactEvents::corrected && !std::isnan(history[q]));
-    count += candidate ? 1u : 0u;
+    // Bitwise |, not ||: a short-circuit would put the unpredictable test back as a branch.
+    const unsigned in_reach = r_squared[q] < bound ? 1u : 0u;
+    const unsigned known = Events == ContactEvents::corrected && history[q] == history[q] ? 1u : 0u;  // not NaN
+    count += in_reach | known;
   }
   constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
   if constexpr (Events != ContactEvents::corrected) {

@@ -8,7 +8,7 @@
 // so that contacts and their histories are in steady growth, then every kernel
 // starts from the same saved state.
 //
-// Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features]
+// Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features | --schemes]
 //                         [google benchmark flags, e.g. --benchmark_repetitions=3]
 
 #include <algorithm>
@@ -77,10 +77,12 @@ const SystemState& presheared_state(std::size_t particles, double phi) {
 enum class Mode { full_step, force_only };
 
 void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t particles, double phi, int threads,
-                Mode mode) {
+                Mode mode, const ContactScheme& scheme = kPlainScheme) {
   const SystemState& start = presheared_state(particles, phi);
   const ShearScene scene = bench_scene(particles, phi, kernel, threads);
-  auto k = make_kernel(kernel, scene.kernel_setup());
+  KernelSetup setup = scene.kernel_setup();
+  setup.scheme = scheme;
+  auto k = make_kernel(kernel, setup);
   if (mode == Mode::force_only && !k->supports_force_only()) {
     state.SkipWithError("no force-only evaluation");
     return;
@@ -216,17 +218,20 @@ struct SceneFlags {
   std::vector<double> sizes{108, 10976, 108000};
   std::vector<double> fractions{0.3, 0.5, 0.6};
   bool features = false;
+  bool schemes = false;
 };
 
-// Takes --sizes, --fractions and --features out of argv before Google Benchmark sees it.
+// Takes --sizes, --fractions, --features and --schemes out of argv before Google Benchmark sees it.
 SceneFlags take_scene_flags(int& argc, char** argv) {
   SceneFlags flags;
-  auto& [sizes, fractions, features] = flags;
+  auto& [sizes, fractions, features, schemes] = flags;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--features") {
       features = true;
+    } else if (arg == "--schemes") {
+      schemes = true;
     } else if (arg.rfind("--sizes=", 0) == 0) {
       sizes = parse_list(arg.substr(8));
     } else if (arg.rfind("--fractions=", 0) == 0) {
@@ -244,7 +249,7 @@ SceneFlags take_scene_flags(int& argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace shearbench;
-  const auto [sizes, fractions, features] = take_scene_flags(argc, argv);
+  const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("git_revision", SHEARBENCH_GIT_REVISION);
@@ -262,8 +267,24 @@ int main(int argc, char** argv) {
           ->UseRealTime()->Unit(benchmark::kMicrosecond)->MinTime(0.3);
     }
   }
+  // The cost of every contact scheme (issue 4) on every kernel that implements
+  // it, full steps of the issue-3 scene at N ~ 1e4, phi = 0.6, one thread.
   for (const KernelInfo& info : registered_kernels()) {
-    if (features) break;
+    if (!schemes) break;
+    for (const NamedScheme& named : kContactSchemes) {
+      if (!implements(info, named.scheme)) continue;
+      constexpr std::size_t kParticles = 10976;
+      constexpr double kPhi = 0.6;
+      const std::string name = fmt::format("scheme/{}/{}/N={}/phi={}/threads=1", info.name, named.name, kParticles, kPhi);
+      const std::string kernel(info.name);
+      const ContactScheme scheme = named.scheme;
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+        run_kernel(state, kernel, kParticles, kPhi, 1, Mode::full_step, scheme);
+      })->UseRealTime()->Unit(benchmark::kMicrosecond)->MinTime(0.3);
+    }
+  }
+  for (const KernelInfo& info : registered_kernels()) {
+    if (features || schemes) break;
     for (const double size : sizes) {
       const auto particles = static_cast<std::size_t>(size);
       if (info.name == "oracle" && particles > kOracleLimit) continue;
