@@ -83,7 +83,7 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
     const Vec3 normal = sep.vector / r;
     double applied;
     if (r >= r0) {  // corrected events: released during this step
-      applied = ContactUpdate<ContactModel::series>::release_correction(previous->second, approach, r, r0);
+      applied = series.release_correction(previous->second, approach, r, r0);
     } else {
       double force;
       if constexpr (Features::model == ContactModel::series) {

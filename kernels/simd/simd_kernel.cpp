@@ -335,7 +335,8 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
       stdx::where(!(approach > overlap) || !new_contact, start) = Real(0);
       V theta = (kr.contact_distance - r - approach) / -approach;
       theta = stdx::clamp(theta, V(Real(0)), V(Real(1)));
-      V release = known * (theta - Real(0.5));
+      // For a known contact, force is what f would have become: f' dt = force - known.
+      V release = known * (theta - Real(0.5)) + Real(0.5) * (force - known) * (theta * theta - Real(0.25));
       stdx::where(!(approach < Real(0)), release) = Real(0);
       applied += start;
       stdx::where(!in_contact, applied) = release;

@@ -114,7 +114,10 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
         const double start = approach > overlap ? stiffness * late * late / (2.0 * approach) : 0.0;
         double theta = (r0 - r - approach) / -approach;
         theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
-        const double release = approach < 0.0 ? previous * (theta - 0.5) : 0.0;
+        // For a known contact, force is what f would have become: f' dt = force - previous.
+        const double slope_step = force - previous;
+        const double release =
+            approach < 0.0 ? previous * (theta - 0.5) + 0.5 * slope_step * (theta * theta - 0.25) : 0.0;
         applied = in_contact ? force + (new_contact ? start : 0.0) : (new_contact ? 0.0 : release);
       }
     } else {

@@ -102,16 +102,22 @@ struct ContactUpdate<ContactModel::series> {
   // Corrected events, release. The pair was in contact at t_n with force
   // `previous` and is beyond r0 at t_{n+1}: it crossed r0 a fraction
   // theta = (r0 - r_n) / (r_{n+1} - r_n) into the step (r_n = r + s, s < 0).
-  // The kick at t_n applied previous dt for [t_n - dt/2, t_n + dt/2]; the
-  // contact only lasted until t_n + theta dt. The jump of f to 0 at release
-  // makes that an O(dt) impulse error; this force, applied at the next kick,
-  // removes it: previous (theta - 1/2). Zero when the pair was not separating.
-  [[nodiscard]] static double release_correction(double previous, double approach, double r,
-                                                 double contact_distance) noexcept {
+  // The kick at t_n applied previous dt for [t_n - dt/2, t_n + dt/2], the
+  // midpoint rule, exact for a force linear in time; but the contact only
+  // lasted until t_n + theta dt, and f jumps to 0 there (to first order an
+  // O(dt) impulse error, the release's share of e's first-order error). With
+  // f linear through t_n, slope f' dt = (what f would have become over the
+  // step) - previous, the integral over [t_n - dt/2, t_n + theta dt] exceeds
+  // the impulse applied by previous (theta - 1/2) dt + f' dt^2 (theta^2 - 1/4)/2.
+  // That, over dt, is this force, applied at the next kick. Zero when the pair
+  // was not separating.
+  [[nodiscard]] double release_correction(double previous, double approach, double r,
+                                          double contact_distance) const noexcept {
     if (!(approach < 0.0)) return 0.0;
     double theta = (contact_distance - r - approach) / -approach;
     theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
-    return previous * (theta - 0.5);
+    const double slope_step = advance(previous, approach, 0.0, false) - previous;
+    return previous * (theta - 0.5) + 0.5 * slope_step * (theta * theta - 0.25);
   }
 };
 
