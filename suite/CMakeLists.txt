@@ -10,6 +10,7 @@ add_library(shearbench_suite
   src/scene_file.cpp
   src/shear_run.cpp
   src/shear_scene.cpp
+  src/stability.cpp
   src/validate.cpp
 )
 target_include_directories(shearbench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

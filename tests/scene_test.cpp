@@ -157,8 +157,9 @@ TEST(Planner, ShearOnlyWhenShearedAndRefusesAnUnstableStep) {
   const Plan still = make_plan(parse_scene(replaced(kGood, "shear_rate = 0.01", "shear_rate = 0"), "b.toml"), {}, {});
   EXPECT_FALSE(still.lees_edwards);
   try {
-    (void)make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.5"), "c.toml"), {}, {});
-    FAIL() << "dt = 0.5 T_n was planned";
+    // Above 1/sqrt(2) T_n, the bound for 12 contacts (suite/stability.hpp).
+    (void)make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.72"), "c.toml"), {}, {});
+    FAIL() << "dt = 0.72 T_n was planned";
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("stability limit"), std::string::npos) << error.what();
   }

@@ -25,6 +25,7 @@ void add_shear_command(CLI::App& app) {
     std::uint64_t checkpoint_every = 10000;
     bool json = false;
     bool quiet = false;
+    bool no_stability_check = false;
   };
   auto options = std::make_shared<Options>();
   ShearScene& scene = options->scene;
@@ -52,6 +53,8 @@ void add_shear_command(CLI::App& app) {
                       "the end, and on SIGINT/SIGTERM (then the run stops with status 130)");
   command->add_option("--checkpoint-every", options->checkpoint_every, "Steps between checkpoints")
       ->capture_default_str();
+  command->add_flag("--no-stability-check", options->no_stability_check,
+                    "Run a dt at or above the leapfrog stability limit (to watch it blow up)");
   command->add_flag("--json", options->json, "Print one JSON object with the parameters and the results");
   command->add_flag("--quiet", options->quiet, "No progress display");
   command->callback([options] {
@@ -59,6 +62,7 @@ void add_shear_command(CLI::App& app) {
     require_range("ratio T_n/T_r", options->ratio, 0.0, 1e12);
     s.law.stiffness = 1.0;
     s.law.dashpot = dashpot_for_ratio(options->ratio);
+    s.stability_check = !options->no_stability_check;
     ShearExecution execution;
     execution.scene = s;
     execution.out = options->out;

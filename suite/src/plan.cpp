@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/stability.hpp>
 
 namespace shearbench {
 
@@ -36,13 +38,6 @@ std::vector<BenchmarkRow> read_benchmark_table(const std::filesystem::path& path
 }
 
 namespace {
-
-// Expected number of contacts per particle for the stability bound: a dense
-// box may reach an fcc-like 12; a dilute one rarely more than a few.
-double expected_coordination(const Scene& scene) {
-  if (scene.kind == SceneKind::collision) return 1.0;
-  return scene.shear.volume_fraction >= 0.5 ? 12.0 : 6.0;
-}
 
 struct Choice {
   std::string kernel;
@@ -144,15 +139,23 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   plan.contact_time = outcome.contact_time;
   const double resolved_time = outcome.contact_time.value_or(std::numbers::pi / std::numbers::sqrt2);
   plan.steps_per_contact = resolved_time / plan.dt;
-  // Leapfrog on a contact network is stable for dt < 2 / omega_max; with z
-  // springs K on a particle of mass m, omega_max^2 <= 2 z K / m (Gershgorin),
-  // so dt < sqrt(2 / z) T_n; z = 1 is the binary collision, omega^2 = 2K/m.
-  plan.expected_coordination = expected_coordination(scene);
-  plan.stability_limit = std::sqrt(2.0 / plan.expected_coordination);
+  // The harness's bound (suite/stability.hpp), in units of T_n: a binary
+  // collision has one contact, a box the coordination expected at its phi.
+  if (collision) {
+    const ContactLaw law{1.0, ratio > 0.0 ? 1.0 / ratio : std::numeric_limits<double>::infinity(), 2.0};
+    const StabilityLimit limit = stability_limit(model, law, 1.0, 1.0);
+    plan.expected_coordination = limit.coordination;
+    plan.stability_limit = limit.dt_max;
+  } else {
+    const StabilityLimit limit = stability_limit(scene.shear);
+    plan.expected_coordination = limit.coordination;
+    plan.stability_limit = limit.dt_max / scene.shear.spring_time();
+  }
   if (plan.dt >= plan.stability_limit) {
     throw std::invalid_argument(fmt::format(
-        "time step dt = {:.4g} T_n is above the stability limit {:.4g} T_n of leapfrog with {} contacts per particle",
-        plan.dt, plan.stability_limit, plan.expected_coordination));
+        "time step dt = {:.4g} T_n is above the stability limit {:.4g} T_n of leapfrog with the {} contact law and "
+        "{} contacts per particle: it must be below it",
+        plan.dt, plan.stability_limit, to_string(model), plan.expected_coordination));
   }
   if (plan.steps_per_contact < 20.0) {
     plan.warnings.push_back(fmt::format("a binary contact lasts only {:.1f} steps (T_c = {:.4g} T_n, dt = {:.4g} T_n); "

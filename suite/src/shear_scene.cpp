@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/stability.hpp>
 #include <shearbench/suite/validate.hpp>
 
 namespace shearbench {
@@ -73,6 +74,7 @@ void validate(const ShearScene& scene) {
     throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
                                             scene.threads, scene.kernel, kernel.max_threads));
   }
+  if (scene.stability_check) require_stable_time_step(scene);
 }
 
 }  // namespace shearbench

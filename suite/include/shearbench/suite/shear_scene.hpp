@@ -28,6 +28,10 @@ struct ShearScene {
   std::string kernel = "oracle";
   int threads = 1;
   double skin = 0.3;                // neighbour-list skin [a]
+  // validate() refuses dt at or above the leapfrog stability limit
+  // (suite/stability.hpp); false runs it anyway (tests of the blow-up). Not part
+  // of the trajectory, so not of the checkpoint's scene fingerprint.
+  bool stability_check = true;
 
   // T_n = sqrt(m/K) and T_r = R/K.
   [[nodiscard]] double spring_time() const;
@@ -39,7 +43,9 @@ struct ShearScene {
 
 // Throws std::invalid_argument naming the first bad value and its allowed range,
 // including an unknown kernel, a thread count the kernel cannot use and a box too
-// small for the minimum-image convention. Packability is checked by the packing.
+// small for the minimum-image convention, and (unless scene.stability_check is
+// false) a time step at or above the stability limit. Packability is checked by
+// the packing.
 void validate(const ShearScene& scene);
 
 }  // namespace shearbench
