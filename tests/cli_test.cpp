@@ -68,7 +68,45 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"shear --threads 2", "threads = 2"},
                       BadInput{"shear --contact-distance 1.5", "r0 = 1.5"},
                       BadInput{"shear --steps ten", "ten"}, BadInput{"shear --n -5", "-5"},
-                      BadInput{"shear --model bogus", "bogus"}, BadInput{"shear --no-such-flag", "no-such-flag"}));
+                      BadInput{"shear --model bogus", "bogus"}, BadInput{"shear --no-such-flag", "no-such-flag"},
+                      // Above the leapfrog limit 0.708435 T_n at phi 0.5, T_n/T_r 0.3 (suite/stability.hpp).
+                      BadInput{"shear --dt 0.75",
+                               "dt = 0.75 T_n is out of range: it must be below the stability limit 0.708435 T_n"}));
+
+TEST(CommandLine, ShearBlowUpStopsNamingTheParticleAndKeepsTheLastGoodCheckpoint) {
+  // dt = 2.8 T_n, four times the limit at phi 0.6: with the check off the
+  // dense box blows up within a few tens of steps.
+  const auto dir = scratch("blowup");
+  std::filesystem::create_directories(dir);
+  const auto checkpoint = dir / "run.ckpt";
+  const std::string flags = "shear --n 108 --phi 0.6 --shear-rate 0.05 --dt 2.8 --steps 20000 --sample-every 1 "
+                            "--packing-sweeps 50 --quiet --checkpoint-every 10 --checkpoint " + checkpoint.string();
+  const Outcome refused = run(flags);
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--no-stability-check"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(checkpoint));
+  const Outcome outcome = run(flags + " --no-stability-check --out " + (dir / "out").string());
+  EXPECT_EQ(outcome.status, 1) << outcome.output;
+  EXPECT_NE(outcome.output.find("the run went unstable at step "), std::string::npos) << outcome.output;
+  EXPECT_NE(outcome.output.find("particle "), std::string::npos) << outcome.output;
+  const std::string kept = "checkpoint " + checkpoint.string() + " (step ";
+  const auto at = outcome.output.find(kept);
+  ASSERT_NE(at, std::string::npos) << outcome.output;
+  EXPECT_NE(outcome.output.find("is the last good state and was kept; no results were written"), std::string::npos)
+      << outcome.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "summary.json"));
+  // The kept checkpoint resumes: rerunning with enough steps to stop right
+  // there reports the same step and nothing unstable.
+  const std::uint64_t good = std::stoull(outcome.output.substr(at + kept.size()));
+  EXPECT_GT(good, 0u) << outcome.output;
+  const std::string again =
+      "shear --n 108 --phi 0.6 --shear-rate 0.05 --dt 2.8 --steps " + std::to_string(good) +
+      " --sample-every 1 --packing-sweeps 50 --quiet --no-stability-check --json --checkpoint " + checkpoint.string();
+  const Outcome resumed = run(again);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("\"resumed\": true"), std::string::npos) << resumed.output;
+  std::filesystem::remove_all(dir);
+}
 
 TEST(CommandLine, CollideRejectsBadValues) {
   for (const BadInput& bad : {BadInput{"collide --ratio -1", "-1"}, BadInput{"collide --ratio 0.3 --dt 0", "dt = 0"},

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <optional>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -94,10 +96,27 @@ nlohmann::json execute_shear(const ShearExecution& execution) {
   const StopOnSignal stop(!checkpoint.empty());
   Progress progress(resuming ? fmt::format("shear (resumed at step {})", run.step()) : std::string("shear"), s.steps,
                     execution.progress && Progress::terminal());
+  // The last good state on disk: the checkpoint resumed from, or the last one written.
+  std::optional<std::uint64_t> good_checkpoint;
+  if (resuming) good_checkpoint = run.step();
   while (!run.finished()) {
-    run.advance(run.step() + execution.checkpoint_every, [&](std::uint64_t step) { progress.update(step); },
-                &stop.requested());
-    if (!checkpoint.empty()) run.write_checkpoint(checkpoint);
+    try {
+      run.advance(run.step() + execution.checkpoint_every, [&](std::uint64_t step) { progress.update(step); },
+                  &stop.requested());
+      if (!checkpoint.empty()) {
+        run.write_checkpoint(checkpoint);
+        good_checkpoint = run.step();
+      }
+    } catch (const UnstableRunError& error) {
+      progress.finish();
+      // ShearRun refuses to checkpoint a bad state, so the file is untouched.
+      throw std::runtime_error(fmt::format(
+          "{}; {}; no results were written", error.what(),
+          checkpoint.empty()       ? std::string("no checkpoint was requested")
+          : good_checkpoint        ? fmt::format("checkpoint {} (step {}) is the last good state and was kept",
+                                                 checkpoint.string(), *good_checkpoint)
+                                   : fmt::format("no checkpoint had been written yet ({} is absent)", checkpoint.string())));
+    }
     if (stop.requested()) {
       progress.finish();
       fmt::print(stderr,

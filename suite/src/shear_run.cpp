@@ -1,6 +1,7 @@
 #include <shearbench/suite/shear_run.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -26,11 +27,58 @@ SystemState initial_shear_state(const ShearScene& scene, double* packing_accepta
   return state;
 }
 
+std::string find_state_fault(const SystemState& state, std::size_t particles, double side) {
+  if (state.position.size() != particles || state.velocity.size() != particles) {
+    return fmt::format("{} positions and {} velocities for N = {} particles (particles lost)", state.position.size(),
+                       state.velocity.size(), particles);
+  }
+  const double low = -kWrapTolerance * side, high = side * (1.0 + kWrapTolerance);
+  for (std::size_t p = 0; p < particles; ++p) {
+    const Vec3& x = state.position[p];
+    const Vec3& v = state.velocity[p];
+    if (!x.allFinite()) return fmt::format("particle {} has a non-finite position ({}, {}, {})", p, x.x(), x.y(), x.z());
+    if (!v.allFinite()) return fmt::format("particle {} has a non-finite velocity ({}, {}, {})", p, v.x(), v.y(), v.z());
+    if ((x.array() < low).any() || (x.array() >= high).any()) {
+      return fmt::format("particle {} is outside the box [0, L = {}): position ({}, {}, {})", p, side, x.x(), x.y(),
+                         x.z());
+    }
+  }
+  for (const ContactRecord& c : state.contacts) {
+    if (!std::isfinite(c.force)) return fmt::format("the contact of particles {} and {} has force {}", c.i, c.j, c.force);
+  }
+  return {};
+}
+
+namespace {
+
+// Steps between full state checks: one save() per 100 steps, about 1 % of a
+// step's cost at most (a save copies N particles and sorts the contacts).
+constexpr std::uint64_t kFullCheckEvery = 100;
+
+[[noreturn]] void throw_unstable(const ShearScene& scene, std::uint64_t step, const std::string& fault) {
+  const double time = static_cast<double>(step) * scene.dt / scene.spring_time();
+  throw UnstableRunError(fmt::format("the run went unstable at step {} (t = {:.6g} T_n, dt = {} T_n): {}", step, time,
+                                     scene.dt / scene.spring_time(), fault),
+                         step);
+}
+
+}  // namespace
+
 struct ShearRun::Impl {
   ShearScene scene;
   std::unique_ptr<Kernel> kernel;
   ShearProgress progress;  // everything a checkpoint must carry besides the state
   KernelCounters counted;  // of this kernel object's counters, already added to progress
+  bool failed = false;     // an UnstableRunError was thrown: no further steps or checkpoints
+
+  // Throws UnstableRunError (and marks the run failed) when `state` is faulty.
+  void check(const SystemState& state, const std::string& fallback = {}) {
+    std::string fault = find_state_fault(state, scene.particles, scene.box_side());
+    if (fault.empty()) fault = fallback;
+    if (fault.empty()) return;
+    failed = true;
+    throw_unstable(scene, progress.step, fault);
+  }
 };
 
 ShearRun::ShearRun(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -79,15 +127,19 @@ void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, co
   last_step = std::min(last_step, scene.steps);
   const auto start = std::chrono::steady_clock::now();
   const std::uint64_t first_step = p.step;
+  if (impl_->failed) throw std::logic_error("ShearRun::advance after the run went unstable");
   while (p.step < last_step && !(stop && stop->load(std::memory_order_relaxed))) {
     const std::uint64_t step = p.step + 1;
     const bool sampled = scene.sample_every != 0 && step % scene.sample_every == 0;
     const StepSample sample = impl_->kernel->step(sampled);
     p.step = step;
     if (sampled) {
+      // The cheap guard, every sample: any non-finite velocity or position
+      // makes the kinetic sum non-finite, any non-finite force the virial. The
+      // state then names the particle.
       if (!sample.contact_virial.allFinite() || !sample.kinetic.allFinite()) {
-        throw std::runtime_error(fmt::format("the run went unstable: non-finite stress at step {} (t = {} T_n)",
-                                             step, static_cast<double>(step) * scene.dt));
+        impl_->check(state(), fmt::format("non-finite stress sample (contact virial xx = {}, kinetic xx = {})",
+                                          sample.contact_virial(0, 0), sample.kinetic(0, 0)));
       }
       StressSample s;
       s.step = step;
@@ -108,6 +160,12 @@ void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, co
       }
       p.samples.push_back(s);
     }
+    // The full guard (positions inside the box, nothing lost, nothing
+    // non-finite) costs a save() of the state: every kFullCheckEvery steps, at
+    // the end of the run and before every checkpoint. It catches what the cheap
+    // one cannot: a particle so fast that the kernel's wrap no longer brings it
+    // back (|x| >> L, where floor(x/L) L loses the fraction).
+    if (step % kFullCheckEvery == 0 || step == scene.steps) impl_->check(state());
     if (observer) observer(step);
   }
   p.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -128,6 +186,8 @@ void ShearRun::write_checkpoint(const std::filesystem::path& path) const {
   ShearCheckpoint checkpoint;
   checkpoint.scene = scene_fingerprint(impl_->scene);
   checkpoint.state = state();
+  // Never replace a good checkpoint by a bad state.
+  impl_->check(checkpoint.state);
   checkpoint.progress = impl_->progress;
   shearbench::write_checkpoint(path, checkpoint);
 }

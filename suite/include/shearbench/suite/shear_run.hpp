@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <shearbench/kernels/kernel.hpp>
@@ -49,6 +51,29 @@ struct ShearResult {
 // Throws std::invalid_argument when the scene is invalid or cannot be packed.
 [[nodiscard]] SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance = nullptr);
 
+// A run that went unstable: a non-finite position, velocity or contact force, a
+// particle outside the box, or a particle lost. what() names the step, the time,
+// the particle (or pair) and the value. Thrown by ShearRun, which then refuses
+// to checkpoint, so the last checkpoint written stays the last good state.
+class UnstableRunError : public std::runtime_error {
+ public:
+  UnstableRunError(const std::string& what, std::uint64_t step) : std::runtime_error(what), step_(step) {}
+  [[nodiscard]] std::uint64_t step() const noexcept { return step_; }  // the step found bad
+
+ private:
+  std::uint64_t step_;
+};
+
+// Positions may lie this far (relative to L) outside [0, L) before a particle
+// counts as having left the box: kernels wrap into [0, L) after every drift.
+inline constexpr double kWrapTolerance = 1e-9;
+
+// The first fault of a state that should hold `particles` particles in a box of
+// side L, as a sentence naming the particle (or pair) and the value; empty when
+// there is none (count right, positions finite and inside, velocities and
+// contact forces finite).
+[[nodiscard]] std::string find_state_fault(const SystemState& state, std::size_t particles, double side);
+
 // Called after each step with the number of steps done.
 using StepObserver = std::function<void(std::uint64_t)>;
 
@@ -68,7 +93,10 @@ class ShearRun {
   [[nodiscard]] static ShearRun resume(const ShearScene& scene, const std::filesystem::path& checkpoint);
 
   // Steps until `last_step` (at most scene.steps) or until *stop becomes true,
-  // checked between steps.
+  // checked between steps. Throws UnstableRunError when a stress sample is not
+  // finite (checked at every sample) or the state is faulty (find_state_fault,
+  // checked every 100 steps and at the last step); the run cannot be continued
+  // or checkpointed after that.
   void advance(std::uint64_t last_step, const StepObserver& observer = {},
                const std::atomic<bool>* stop = nullptr);
 
@@ -77,6 +105,7 @@ class ShearRun {
   // The particles and contacts now (a save() of the kernel).
   [[nodiscard]] SystemState state() const;
   // Atomic (temporary file, then rename): state, samples and averages so far.
+  // Throws UnstableRunError, writing nothing, when the state is faulty.
   void write_checkpoint(const std::filesystem::path& path) const;
   // Averages over the samples after the warm-up taken so far.
   [[nodiscard]] ShearResult result() const;
