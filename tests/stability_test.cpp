@@ -15,6 +15,7 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -326,6 +327,10 @@ struct Extreme {
   std::size_t particles;  // 4 n^3, so that the largest phi is the fcc lattice
   double phi;
   double relaxed_shear;  // gamma T_r
+
+  friend void PrintTo(const Extreme& e, std::ostream* out) {
+    *out << e.kernel << ", N = " << e.particles << ", phi = " << e.phi << ", gamma T_r = " << e.relaxed_shear;
+  }
 };
 
 class Extremes : public ::testing::TestWithParam<Extreme> {};
