@@ -384,8 +384,8 @@ INSTANTIATE_TEST_SUITE_P(Shear, Extremes,
                                            Extreme{"oracle", 108, kLargestPhi, 0.9}, Extreme{"simd", 864, 0.64, 0.9},
                                            Extreme{"simd", 864, kLargestPhi, 0.5},
                                            Extreme{"simd", 864, kLargestPhi, 0.9}),
-                         [](const auto& info) {
-                           const Extreme& e = info.param;
+                         [](const auto& test_info) {
+                           const Extreme& e = test_info.param;
                            std::string name = e.kernel + "_n" + std::to_string(e.particles) + "_phi" + std::to_string(static_cast<int>(e.phi * 1e5)) +
                                               "_gTr" + std::to_string(static_cast<int>(e.relaxed_shear * 10));
                            return name;

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "shear_execution.hpp"
 #include "model_option.hpp"
+#include "scheme_option.hpp"
 
 namespace shearbench::cli {
 
@@ -34,6 +35,7 @@ void add_shear_command(CLI::App& app) {
   command->add_option("--phi", scene.volume_fraction, "Volume fraction, in (0, 0.7405]")->capture_default_str();
   command->add_option("--ratio", options->ratio, "T_n/T_r, >= 0 (0: no relaxation)")->capture_default_str();
   add_model_option(*command, scene.model);
+  add_scheme_option(*command, scene.scheme);
   command->add_option("--shear-rate", scene.shear_rate, "Shear rate gamma T_n")->capture_default_str();
   command->add_option("--dt", scene.dt, "Time step dt/T_n")->capture_default_str();
   command->add_option("--steps", scene.steps, "Number of steps")->capture_default_str();

@@ -26,7 +26,7 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
       {"units", "a = 1, m = 1, T_n = 1; stress in m/(a T_n^2)"},
       {"stress_convention", "tension positive (paper eqs. 13, 22): sigma = -(P_collisional + P_streaming)"},
       {"parameters",
-       {{"n", scene.particles}, {"phi", scene.volume_fraction}, {"ratio", ratio}, {"model", to_string(scene.model)},
+       {{"n", scene.particles}, {"phi", scene.volume_fraction}, {"ratio", ratio}, {"model", to_string(scene.model)}, {"scheme", to_string(scene.scheme)},
         {"shear_rate", scene.shear_rate}, {"dt", scene.dt}, {"steps", scene.steps}, {"warmup", scene.warmup_steps},
         {"sample_every", scene.sample_every}, {"kernel", scene.kernel}, {"threads", scene.threads},
         {"seed", scene.seed}, {"skin", scene.skin}, {"contact_distance", scene.law.contact_distance},

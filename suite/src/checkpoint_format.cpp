@@ -109,10 +109,10 @@ std::string scene_fingerprint(const ShearScene& s) {
   // Shortest round-trip formatting: equal text means equal doubles.
   return fmt::format(
       "N={} phi={} a={} m={} model={} K={} R={} r0={} gamma={} dt={} warmup={} sample_every={} bins={} seed={} "
-      "sweeps={} skin={}",
+      "sweeps={} skin={} scheme={}",
       s.particles, s.volume_fraction, s.radius, s.mass, to_string(s.model), s.law.stiffness, s.law.dashpot,
       s.law.contact_distance, s.shear_rate, s.dt, s.warmup_steps, s.sample_every, s.profile_bins, s.seed,
-      s.packing_sweeps, s.skin);
+      s.packing_sweeps, s.skin, to_string(s.scheme));
 }
 
 void write_checkpoint(const std::filesystem::path& path, const ShearCheckpoint& c) {

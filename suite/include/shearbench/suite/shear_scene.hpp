@@ -17,6 +17,7 @@ struct ShearScene {
   double mass = 1.0;            // m
   ContactModel model = ContactModel::series;
   ContactLaw law{1.0, 1.0 / 0.3, 2.0};  // K, R, r0
+  ContactScheme scheme = kPlainScheme;  // integration of the series law (contact_scheme.hpp)
   double shear_rate = 1e-2;     // gamma [1/T_n]
   double dt = 0.02;             // [T_n]
   std::uint64_t steps = 10000;

@@ -39,6 +39,8 @@
 //      z^2 + (Omega^2 + c - 2) z + 1 - c = 0, Omega = omega dt, c = Omega^2 T_r/dt;
 //      stable iff Omega^2 (1 + 2 T_r/dt) < 4, i.e.
 //        dt < sqrt(T_r^2 + 4/omega^2) - T_r.
+//    - series with explicit Euler (q = 1 - h, g = 1): stable iff h < 2 and
+//      omega^2 dt^2 < 2 (2 - h) (stability.cpp, euler_dt_max).
 
 #include <shearbench/physics/contact_law.hpp>
 #include <shearbench/suite/shear_scene.hpp>
@@ -61,7 +63,7 @@ struct StabilityLimit {
 
 // The bound for mass m, the law's K and T_r and z contacts per particle.
 [[nodiscard]] StabilityLimit stability_limit(ContactModel model, const ContactLaw& law, double mass,
-                                             double coordination);
+                                             double coordination, ForceUpdate update = ForceUpdate::exponential);
 
 // The bound for a shear scene at its expected coordination.
 [[nodiscard]] StabilityLimit stability_limit(const ShearScene& scene);
