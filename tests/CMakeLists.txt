@@ -14,6 +14,7 @@ shearbench_test(reference_test SOURCES reference_test.cpp LIBS shearbench_refere
 shearbench_test(physics_test SOURCES physics_test.cpp LIBS shearbench_physics)
 shearbench_test(packing_test SOURCES packing_test.cpp LIBS shearbench_suite)
 shearbench_test(collision_test SOURCES collision_test.cpp LIBS shearbench_suite)
+shearbench_test(contact_scheme_test SOURCES contact_scheme_test.cpp LIBS shearbench_suite)
 shearbench_test(shear_test SOURCES shear_test.cpp LIBS shearbench_suite)
 shearbench_test(cli_test SOURCES cli_test.cpp LIBS shearbench_suite nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>"

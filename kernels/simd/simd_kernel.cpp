@@ -330,9 +330,9 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
     stdx::where(!in_contact, applied) = Real(0);
     if constexpr (Events == ContactEvents::corrected) {
       // ContactUpdate<series>::start_correction and release_correction, lane-wise.
-      const V late = overlap - Real(0.5) * approach;
+      const V late = stdx::min(overlap, approach) - Real(0.5) * approach;
       V start = kr.stiffness * late * late / (Real(2) * approach);
-      stdx::where(!(approach > overlap) || !new_contact, start) = Real(0);
+      stdx::where(!(approach > Real(0)) || !new_contact, start) = Real(0);
       V theta = (kr.contact_distance - r - approach) / -approach;
       theta = stdx::clamp(theta, V(Real(0)), V(Real(1)));
       // For a known contact, force is what f would have become: f' dt = force - known.

@@ -110,8 +110,8 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
       applied = in_contact ? force : 0.0;
       if constexpr (Events == ContactEvents::corrected) {
         // ContactUpdate<series>::start_correction and release_correction, as selects.
-        const double late = overlap - 0.5 * approach;
-        const double start = approach > overlap ? stiffness * late * late / (2.0 * approach) : 0.0;
+        const double late = (overlap < approach ? overlap : approach) - 0.5 * approach;
+        const double start = approach > 0.0 ? stiffness * late * late / (2.0 * approach) : 0.0;
         double theta = (r0 - r - approach) / -approach;
         theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
         // For a known contact, force is what f would have become: f' dt = force - previous.

@@ -93,10 +93,11 @@ struct ContactUpdate<ContactModel::series> {
   // over the contact by (K v_n / 2) (a - dt/2)^2 whether the touch fell in the
   // cell of t_{n-1} or of t_n. Added to the force of this kick (not to the
   // history), that is K s (phi - 1/2)^2 / 2 = K (overlap - s/2)^2 / (2 s).
-  // Zero unless the pair closed from outside r0 during this step (s > overlap).
+  // phi is at most 1 (the touch at t_{n-1} itself: r_{n-1} = r0 is out of
+  // contact); zero unless the pair closed during the step.
   [[nodiscard]] double start_correction(double approach, double overlap) const noexcept {
-    const double late = overlap - 0.5 * approach;
-    return approach > overlap ? stiffness * late * late / (2.0 * approach) : 0.0;
+    const double late = (overlap < approach ? overlap : approach) - 0.5 * approach;
+    return approach > 0.0 ? stiffness * late * late / (2.0 * approach) : 0.0;
   }
 
   // Corrected events, release. The pair was in contact at t_n with force

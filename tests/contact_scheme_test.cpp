@@ -1,0 +1,238 @@
+// The contact schemes of the speed-versus-accuracy study (issue 4): the goal
+// of the corrected events, the observed orders, and the contact law at the
+// extremes of T_n/T_r (the harness-side stability tests are stability_test.cpp).
+// Units: a = m = K = 1, so T_n = 1 and T_r = 1 / ratio.
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/accuracy_study.hpp>
+#include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/convergence.hpp>
+#include <shearbench/suite/shear_run.hpp>
+
+namespace shearbench {
+namespace {
+
+const ContactScheme kPlain = parse_contact_scheme("exp-touch");
+const ContactScheme kCorrected = parse_contact_scheme("exp-event");
+const ContactScheme kEuler = parse_contact_scheme("euler-touch");
+constexpr int kPhases = 16;
+
+double worst_restitution_error(const ContactScheme& scheme, double ratio, double dt) {
+  return measure_accuracy("oracle", "double", scheme, ratio, dt, kPhases, 7).restitution_error_worst;
+}
+
+TEST(ContactSchemes, NamesRoundTripAndUnknownNamesAreRefusedWithTheList) {
+  for (const NamedScheme& s : kContactSchemes) EXPECT_EQ(to_string(parse_contact_scheme(s.name)), s.name);
+  EXPECT_EQ(to_string(kPlainScheme), "exp-touch");
+  try {
+    (void)parse_contact_scheme("rk4");
+    FAIL() << "an unknown scheme was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'rk4'"), std::string::npos) << what;
+    EXPECT_NE(what.find("exp-event"), std::string::npos) << what;
+  }
+}
+
+// The issue's goal: relative e error <= 1e-3 at dt = T_n/50 over T_n/T_r in
+// [0, 0.5], worst case over touch phases. The plain scheme misses it by an order
+// of magnitude at 0.5 (the control that makes this test able to fail).
+TEST(ContactSchemes, CorrectedEventsMeetTheRestitutionGoalAtOneFiftiethOfTn) {
+  for (const double ratio : {0.0, 0.1, 0.25, 0.4, 0.5}) {
+    EXPECT_LE(worst_restitution_error(kCorrected, ratio, 0.02), 1e-3) << "ratio " << ratio;
+  }
+  EXPECT_GT(worst_restitution_error(kPlain, 0.5, 0.02), 1e-2);
+}
+
+TEST(ContactSchemes, CorrectedEventsAreSecondOrderInRestitutionThePlainSchemeFirst) {
+  const std::vector<double> steps{0.04, 0.02, 0.01, 0.005};
+  for (const double ratio : {0.2, 0.45}) {
+    std::vector<double> corrected, plain;
+    for (const double dt : steps) {
+      corrected.push_back(worst_restitution_error(kCorrected, ratio, dt));
+      plain.push_back(worst_restitution_error(kPlain, ratio, dt));
+    }
+    EXPECT_NEAR(observed_order(steps, corrected), 2.0, 0.3) << "ratio " << ratio;
+    EXPECT_NEAR(observed_order(steps, plain), 1.0, 0.2) << "ratio " << ratio;
+  }
+}
+
+// Euler's decay factor 1 - dt/T_r leaves the unit interval for dt > 2 T_r.
+TEST(ContactSchemes, ExplicitEulerIsRefusedBeyondTwiceTheRelaxationTimeWithTheBound) {
+  KernelSetup setup;
+  setup.law = {1.0, 0.005, 2.0};  // T_r = 0.005
+  setup.dt = 0.02;
+  setup.box = {12.0, 0.0};
+  setup.scheme = kEuler;
+  try {
+    (void)make_kernel("oracle", setup);
+    FAIL() << "explicit Euler at dt = 4 T_r was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("dt <= 2 T_r = 0.01"), std::string::npos) << what;
+    EXPECT_NE(what.find("dt = 0.02"), std::string::npos) << what;
+  }
+  setup.dt = 0.0099;  // just inside the bound
+  EXPECT_NO_THROW((void)make_kernel("oracle", setup));
+  // The exponential update has no such bound.
+  setup.dt = 0.02;
+  setup.scheme = kPlain;
+  EXPECT_NO_THROW((void)make_kernel("oracle", setup));
+
+  // With the check off, Euler's force on a steadily loaded contact grows
+  // without bound at dt = 4 T_r, while the exponential one settles.
+  const ContactLaw law{1.0, 0.005, 2.0};
+  const ContactUpdate<ContactModel::series> euler(law, 0.02, ForceUpdate::euler);
+  const ContactUpdate<ContactModel::series> exact(law, 0.02, ForceUpdate::exponential);
+  double f_euler = 0.0, f_exact = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    f_euler = euler.advance(f_euler, 1e-4, 0.01, false);
+    f_exact = exact.advance(f_exact, 1e-4, 0.01, false);
+  }
+  EXPECT_GT(std::fabs(f_euler), 1e20);
+  EXPECT_NEAR(f_exact, law.stiffness * law.relaxation_time() * 1e-4 / 0.02, 1e-15);  // R v_n
+}
+
+// T_r -> 0 (T_n/T_r = 1e6, dt = 2e4 T_r): R = K T_r vanishes, so the contact
+// is a weak dashpot (overdamped far beyond critical): the pair never rebounds,
+// as the analytic solution says, and the exponential update stays bounded at
+// the viscous force R v_n instead of oscillating (explicit Euler is refused).
+TEST(ContactSchemes, AVanishingRelaxationTimeSticksAndStaysBounded) {
+  constexpr double kRatio = 1e6;
+  ASSERT_TRUE(reference::series_collision(kRatio).sticks());
+  for (const ContactScheme& scheme : {kPlain, kCorrected}) {
+    SCOPED_TRACE(std::string(to_string(scheme)));
+    CollisionSetup setup;
+    setup.ratio = kRatio;
+    setup.dt = 0.02;
+    setup.max_time = 40.0;
+    setup.scheme = scheme;
+    const CollisionMeasurement run = simulate_collision(setup);
+    EXPECT_FALSE(run.contact_time.has_value());
+    EXPECT_EQ(run.restitution, 0.0);
+
+    KernelSetup kernel_setup;
+    kernel_setup.law = {1.0, dashpot_for_ratio(kRatio), 2.0};
+    kernel_setup.dt = 0.02;
+    kernel_setup.box = {40.0, 0.0};
+    kernel_setup.scheme = scheme;
+    auto kernel = make_kernel("oracle", kernel_setup);
+    constexpr double kSpeed = 0.01;  // of each particle
+    SystemState state;
+    state.position = {Vec3(18.999, 20, 20), Vec3(21.001, 20, 20)};
+    state.velocity = {Vec3(kSpeed, 0, 0), Vec3(-kSpeed, 0, 0)};
+    kernel->load(state);
+    const double viscous = kernel_setup.law.dashpot * 2.0 * kSpeed;  // R v_n
+    for (int step = 0; step < 2000; ++step) {
+      kernel->step(false);
+      kernel->save(state);
+      for (const ContactRecord& c : state.contacts) {
+        ASSERT_LE(std::fabs(c.force), 1.01 * viscous) << "step " << step;
+        ASSERT_GE(c.force, 0.0) << "step " << step;
+      }
+      ASSERT_TRUE(state.position[0].allFinite() && state.position[1].allFinite()) << "step " << step;
+    }
+    // Still in contact and still closing, barely slowed.
+    ASSERT_EQ(state.contacts.size(), 1u);
+    EXPECT_NEAR(state.contacts[0].force / viscous, 1.0, 1e-3);
+    EXPECT_GT(state.velocity[0].x() - state.velocity[1].x(), 0.999 * 2.0 * kSpeed);
+  }
+}
+
+// T_r -> infinity (T_n/T_r = 1e-9): e -> 1, and a gas of 64 particles keeps its
+// energy (kinetic + spring f^2 / 2K) to the integrator's second order over
+// hundreds of collisions: halving dt divides the largest excursion by about 4.
+double largest_energy_excursion(const ContactScheme& scheme, double dt, double duration) {
+  ShearScene scene;
+  scene.particles = 64;
+  scene.volume_fraction = 0.3;
+  scene.law = {1.0, dashpot_for_ratio(1e-9), 2.0};
+  scene.shear_rate = 0.0;
+  scene.dt = dt;
+  scene.scheme = scheme;
+  scene.packing_sweeps = 50;
+  scene.sample_every = 1;
+  scene.seed = 5;
+  SystemState state = initial_shear_state(scene);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> speed(0.0, 0.05);
+  for (Vec3& v : state.velocity) v = Vec3(speed(rng), speed(rng), speed(rng));
+  auto kernel = make_kernel("oracle", scene.kernel_setup());
+  kernel->load(state);
+  const auto steps = static_cast<int>(std::lround(duration / dt));
+  double first = 0.0, excursion = 0.0;
+  std::uint64_t collisions = 0;
+  std::size_t previous_contacts = 0;
+  for (int step = 0; step < steps; ++step) {
+    const StepSample sample = kernel->step(true);
+    SystemState now;
+    kernel->save(now);
+    double energy = 0.5 * sample.kinetic.trace();
+    for (const ContactRecord& c : now.contacts) energy += 0.5 * c.force * c.force / scene.law.stiffness;
+    if (step == 0) first = energy;
+    excursion = std::max(excursion, std::fabs(energy / first - 1.0));
+    if (now.contacts.size() > previous_contacts) collisions += now.contacts.size() - previous_contacts;
+    previous_contacts = now.contacts.size();
+  }
+  EXPECT_GT(collisions, 200u) << "the gas should collide many times";
+  return excursion;
+}
+
+TEST(ContactSchemes, AnInfiniteRelaxationTimeIsElasticAndConservesEnergyToSecondOrder) {
+  for (const ContactScheme& scheme : {kPlain, kCorrected}) {
+    SCOPED_TRACE(std::string(to_string(scheme)));
+    CollisionSetup setup;
+    setup.ratio = 1e-9;
+    setup.dt = 0.02;
+    setup.scheme = scheme;
+    EXPECT_NEAR(simulate_collision(setup).restitution, 1.0, 1e-4);
+    EXPECT_LT(largest_energy_excursion(scheme, 0.02, 200.0), 1e-3);
+    // The largest excursion comes from the worst-phased contact event, so it
+    // is compared where both steps are in the asymptotic range.
+    const double coarse = largest_energy_excursion(scheme, 0.01, 200.0);
+    const double fine = largest_energy_excursion(scheme, 0.005, 200.0);
+    EXPECT_NEAR(std::log2(coarse / fine), 2.0, 0.4) << coarse << " " << fine;
+  }
+}
+
+// Either side of the critical ratio: e falls continuously to zero below it,
+// as the analytic ~0.77 sqrt(1 - ratio / critical), and the pair sticks above.
+TEST(ContactSchemes, RestitutionVanishesContinuouslyAtTheCriticalRatioAndThePairSticksBeyond) {
+  const double critical = reference::series_critical_ratio();
+  double previous = 1.0;
+  for (const double below : {0.05, 0.01, 0.002}) {
+    const double ratio = critical * (1.0 - below);
+    CollisionSetup setup;
+    setup.ratio = ratio;
+    setup.dt = 0.0025;
+    setup.scheme = kCorrected;
+    const CollisionMeasurement run = simulate_collision(setup);
+    const double exact = reference::series_collision(ratio).restitution;
+    ASSERT_TRUE(run.contact_time.has_value()) << "ratio " << ratio;
+    EXPECT_NEAR(run.restitution / exact, 1.0, 0.05) << "ratio " << ratio;
+    EXPECT_LT(run.restitution, previous);
+    previous = run.restitution;
+  }
+  EXPECT_LT(previous, 0.05);
+  for (const double above : {1.002, 1.01, 1.1}) {
+    CollisionSetup setup;
+    setup.ratio = critical * above;
+    setup.dt = 0.0025;
+    setup.scheme = kCorrected;
+    const CollisionMeasurement run = simulate_collision(setup);
+    EXPECT_FALSE(run.contact_time.has_value()) << "ratio " << setup.ratio;
+    EXPECT_EQ(run.restitution, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace shearbench
