@@ -1,5 +1,5 @@
 // Every registered kernel against the oracle, on every thread count it allows:
-// one step from random packings, short sheared trajectories, force history
+// one step from random packings, force-only evaluation, short sheared trajectories, force history
 // across list rebuilds in the middle of contacts, and a race test on a lattice.
 //
 // Comparisons are normwise: a field (positions, velocities, net forces, contact
@@ -270,6 +270,59 @@ TEST_P(KernelCrosscheck, OneStepMatchesTheOracleToRoundOff) {
       const std::vector<Vec3> kick_oracle = kicks(p.setup.box, o1, o2);
       ASSERT_GT(max_norm(kick_oracle), 0.0);
       EXPECT_LE(normwise_difference(kick_oracle, kicks(p.setup.box, k1, k2)), rel);
+    }
+  }
+}
+
+// Force-only evaluation (the benchmark's force_only rows): the contact law, the
+// history update and the net forces at the current positions, with no kick,
+// drift, wrap or rebuild. Evaluated twice, so that the second pass must read the
+// history the first one wrote; then one step, whose kick shows the net forces
+// of the second pass.
+TEST_P(KernelCrosscheck, ForceOnlyEvaluationMatchesTheOracle) {
+  const OneStepCase cases[] = {{500, 0.5}, {500, 0.64}, {32, 0.5}};
+  const double rel = tolerance();
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    for (const OneStepCase& c : cases) {
+      SCOPED_TRACE(std::string(to_string(model)) + " N = " + std::to_string(c.particles) +
+                   " phi = " + std::to_string(c.phi));
+      const Prepared p = prepare(c.particles, c.phi, model, 25);
+      auto oracle = make_kernel("oracle", p.setup);
+      auto kernel = make(p.setup);
+      ASSERT_TRUE(kernel->supports_force_only()) << "every registered kernel has a force-only evaluation";
+      oracle->load(p.state);
+      kernel->load(p.state);
+      const std::uint64_t updates_before = kernel->counters().contact_updates;
+      for (int pass = 0; pass < 2; ++pass) {
+        oracle->evaluate_forces();
+        kernel->evaluate_forces();
+      }
+      SystemState o, k;
+      oracle->save(o);
+      kernel->save(k);
+      // Nothing moved, no step was counted.
+      EXPECT_EQ(k.step, p.state.step);
+      EXPECT_EQ(k.position, p.state.position);
+      EXPECT_EQ(k.velocity, p.state.velocity);
+      EXPECT_EQ(kernel->counters().contact_updates - updates_before, 2 * o.contacts.size());
+      // The histories advanced twice, as the oracle's did.
+      const ContactComparison cc = compare_contacts(o, k, rel);
+      EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch << " (" << cc.oracle_contacts << " vs " << cc.kernel_contacts
+                                 << " contacts)";
+      EXPECT_LE(cc.force_difference, rel);
+      if (model == ContactModel::series) {
+        const ContactComparison advanced = compare_contacts(p.state, k);
+        EXPECT_GT(advanced.force_difference, 1e3 * rel) << "force-only evaluation must advance the history";
+      }
+      // The net forces of the last evaluation show in the next kick.
+      oracle->step(false);
+      kernel->step(false);
+      SystemState o1, k1;
+      oracle->save(o1);
+      kernel->save(k1);
+      const std::vector<Vec3> kick_oracle = kicks(p.setup.box, o, o1);
+      ASSERT_GT(max_norm(kick_oracle), 0.0);
+      EXPECT_LE(normwise_difference(kick_oracle, kicks(p.setup.box, k, k1)), rel);
     }
   }
 }

@@ -422,5 +422,84 @@ TEST(ColouredCellsAgainstOracle, ShortShearedTrajectoryFollowsTheOracleWithinAGr
   }
 }
 
+// cells-coloured keeps its cells from one rebuild to the next while the shear
+// strain grows (the staleness decision measures displacements relative to the
+// mean flow), so across the z boundary it sees the image above through the
+// cells adjacent at the build offset, shifted by the offset that has moved on
+// since, unreduced. Here the offset passes L (and restarts at 0) some 50 steps
+// after a rebuild: pairs across the boundary must still be found, with the
+// oracle's forces, until the next rebuild and after it. Small velocity
+// fluctuations make the rebuilds rare, so that the image above has moved by
+// more than a cell width before the next one: columns taken at the current
+// offset instead of the build offset would then miss pairs (they do: tested).
+TEST(ColouredCellsAgainstOracle, PairsAcrossTheShearedBoundarySurviveTheOffsetWrappingBetweenRebuilds) {
+  // 17 cells per side: the image can travel up to 2.5 cell widths between
+  // rebuilds (a strain of skin / r0), more than a misplaced stencil absorbs.
+  const BoxCase c{8000, 0.5, 0.3, 2.06};
+  Prepared p = sheared_box(c.particles, c.phi, 0.05, c.skin, c.r0);
+  const LeesEdwardsBox& box = p.setup.box;
+  const double dt = p.setup.dt;
+  for (std::size_t k = 0; k < p.state.size(); ++k) {
+    Vec3& v = p.state.velocity[k];
+    const double affine = box.shear_rate * p.state.position[k].z();
+    v = 0.02 * v;
+    v.x() += 0.98 * affine;
+  }
+  // The first step from which the offset wraps within 40 to 60 steps.
+  std::uint64_t start = p.state.step;
+  while (!(box.offset(start + 60, dt) < box.offset(start + 40, dt))) ++start;
+  p.state.step = start;
+  {
+    auto oracle = make_kernel("oracle", p.setup);  // contacts with history
+    oracle->load(p.state);
+    for (int s = 0; s < 3; ++s) oracle->step(false);
+    oracle->save(p.state);
+  }
+  constexpr int kSteps = 250;
+  // The kernel's positions are unwrapped by up to a few a beyond L, the
+  // oracle's wrapped: separations differ by rounding of order ulp(L) ~ 1e-14,
+  // which the slow, barely compressed contacts here (f ~ 1e-2) carry into f at
+  // about 2e-12 relative within 60 steps. A missed pair fails the pair match
+  // exactly, and a pair seen through a wrong image would be off by O(1).
+  constexpr double kRel = 1e-9;
+  for (int threads = 1; threads <= 2; ++threads) {
+    SCOPED_TRACE(describe(c, p.setup) + ", " + std::to_string(threads) + " threads");
+    KernelSetup setup = p.setup;
+    setup.threads = threads;
+    auto oracle = make_kernel("oracle", p.setup);
+    auto kernel = make_kernel("cells-coloured", setup);
+    oracle->load(p.state);
+    kernel->load(p.state);
+    bool wrapped_between_rebuilds = false;
+    std::size_t across_after_wrap = 0;
+    double image_travel = 0.0;  // of the image above, from load() to the first rebuild
+    for (int s = 1; s <= kSteps; ++s) {
+      const std::uint64_t rebuilds_before = kernel->counters().rebuilds;
+      oracle->step(false);
+      kernel->step(false);
+      SystemState o, k;
+      oracle->save(o);
+      kernel->save(k);
+      SCOPED_TRACE("step " + std::to_string(s));
+      ASSERT_TRUE(contacts_match(o, k, kRel));
+      const bool wrap = box.offset(k.step, dt) < box.offset(k.step - 1, dt);
+      if (wrap && kernel->counters().rebuilds == rebuilds_before && rebuilds_before == 1) {
+        wrapped_between_rebuilds = true;  // the cells are still those of load()
+      }
+      if (kernel->counters().rebuilds == 1) image_travel = box.image_velocity() * s * dt;
+      if (wrapped_between_rebuilds && kernel->counters().rebuilds == 1) {
+        for (const ContactRecord& r : k.contacts) {
+          across_after_wrap += std::fabs(k.position[r.i].z() - k.position[r.j].z()) > box.side / 2;
+        }
+      }
+    }
+    EXPECT_TRUE(wrapped_between_rebuilds) << "the offset should wrap before the first rebuild after load()";
+    EXPECT_GT(across_after_wrap, 0u) << "contacts across the z boundary after the wrap, before the next rebuild";
+    EXPECT_GE(kernel->counters().rebuilds, 2u) << "the run should also cross a rebuild";
+    EXPECT_GT(image_travel, box.side / coloured_cells_per_side(box.side, c.r0 + c.skin))
+        << "the image above should move by more than a cell width between rebuilds";
+  }
+}
+
 }  // namespace
 }  // namespace shearbench

@@ -482,6 +482,35 @@ StepSample AosKernel::step_with() {
   return result;
 }
 
+// The pair loop and the deferred forces of step_with, at the current offset:
+// the same sums in the same order, so the net forces equal a step's bitwise.
+template <ContactModel Model>
+void AosKernel::forces_with() {
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  std::uint64_t contacts = 0;
+  if (setup_.threads == 1) {
+    contacts = evaluate_range<Model, false>(0, offset);
+  } else {
+#pragma omp parallel num_threads(setup_.threads)
+    {
+      const int thread = omp_get_thread_num();
+      thread_contacts_[thread] = evaluate_range<Model, false>(thread, offset);
+#pragma omp barrier
+      apply_deferred(thread);
+    }
+    for (int t = 0; t < setup_.threads; ++t) contacts += thread_contacts_[t];
+  }
+  counters_.contact_updates += contacts;
+}
+
+void AosKernel::evaluate_forces() {
+  if (setup_.model == ContactModel::series) {
+    forces_with<ContactModel::series>();
+  } else {
+    forces_with<ContactModel::parallel>();
+  }
+}
+
 StepSample AosKernel::step(bool sample) {
   if (setup_.model == ContactModel::series) {
     return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();

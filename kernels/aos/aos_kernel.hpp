@@ -61,6 +61,10 @@ class AosKernel {
   void load(const SystemState& state);
   void save(SystemState& state) const;
   StepSample step(bool sample);
+  // Contacts at the current positions (contact law, history advanced, net
+  // forces) without kick, drift, wrap or list rebuild: the list is valid there,
+  // because the last step or load() checked it at these positions.
+  void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
 
  private:
@@ -110,6 +114,8 @@ class AosKernel {
 
   template <ContactModel Model, bool Sample>
   StepSample step_with();
+  template <ContactModel Model>
+  void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
   template <ContactModel Model, bool Sample>
   std::uint64_t evaluate_range(int thread, double offset);
@@ -166,5 +172,6 @@ class AosKernel {
 };
 
 static_assert(ContactKernel<AosKernel>);
+static_assert(ForceOnlyKernel<AosKernel>);
 
 }  // namespace shearbench

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 namespace shearbench {
@@ -225,6 +226,7 @@ void ColouredCellKernel::rebuild(int thread, int threads, double offset) {
     std::swap(particles_, sorted_);
     current_ = 1 - current_;
     ++counters_.rebuilds;
+    build_step_ = step_;
     split_colours(setup_.threads);
     std::vector<HistoryEntry> overflow;
     for (const ThreadScratch& t : threads_) overflow.insert(overflow.end(), t.overflow.begin(), t.overflow.end());
@@ -263,8 +265,13 @@ void ColouredCellKernel::split_colours(int threads) {
   }
 }
 
+// Kick, drift, and the largest squared displacement since the last rebuild
+// relative to the mean flow: x - x(t0) - gamma z(t0) (t - t0) e_x, with t the
+// time after this drift (positions are not wrapped between rebuilds, so z(t0)
+// is the build height of the same image).
 double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
   const double dt = setup_.dt;
+  const double affine_strain_rate = setup_.box.shear_rate * (static_cast<double>(step_ + 1 - build_step_) * dt);
   const double kick = dt * (1.0 / setup_.mass);
   Particles& p = particles_;
   double* __restrict x = p.x.data();
@@ -290,7 +297,7 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
     fx[k] = 0.0;
     fy[k] = 0.0;
     fz[k] = 0.0;
-    const double dx = x[k] - bx[k], dy = y[k] - by[k], dz = z[k] - bz[k];
+    const double dx = x[k] - bx[k] - affine_strain_rate * bz[k], dy = y[k] - by[k], dz = z[k] - bz[k];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max_squared = d2 > max_squared ? d2 : max_squared;
   }
@@ -464,7 +471,7 @@ std::uint32_t segment_slots(const Segment* segments, int count) {
 }  // namespace
 
 template <ContactModel Model, bool Sample>
-void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
+void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
   const std::uint32_t n = grid_.per_side();
   const std::uint32_t y = base % n, z = base / n;
   const std::uint32_t y_next = y + 1 == n ? 0 : y + 1;
@@ -473,7 +480,10 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
   const double side = setup_.box.side;
   const double b_y = y + 1 == n ? side : 0.0;  // image shift of row B
   const bool across = z + 1 == n;               // rows C and D are the Lees-Edwards image above
-  const double c_x = across ? offset : 0.0, c_z = across ? side : 0.0;
+  // Across the z boundary the columns follow the cells at the last rebuild
+  // (build_offset) and the positions the image that moved on with the flow
+  // since then (image_shift): see ShearFrame.
+  const double c_x = across ? frame.image_shift : 0.0, c_z = across ? side : 0.0;
   const double r0 = setup_.law.contact_distance;
   // Candidates pass on the shifted distance with a margin; the oracle's test
   // r < r0 on the minimum-image separation decides.
@@ -509,7 +519,7 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
   };
   auto columns_above = [&](std::uint32_t cx, std::int64_t& first, std::int64_t& last) {
     if (across) {
-      grid_.shifted_columns(cx, c_x, first, last);
+      grid_.shifted_columns(cx, frame.build_offset, first, last);
     } else {
       first = static_cast<std::int64_t>(cx) - 1;
       last = static_cast<std::int64_t>(cx) + 1;
@@ -557,7 +567,7 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
                             scratch.second.data(), pairs);
     }
   }
-  evaluate_pairs<Model, Sample>(scratch.first.data(), scratch.second.data(), pairs, offset, unit, scratch);
+  evaluate_pairs<Model, Sample>(scratch.first.data(), scratch.second.data(), pairs, frame.offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {
@@ -596,18 +606,66 @@ void ColouredCellKernel::grow_history(const std::vector<HistoryEntry>& overflow)
   history_[1 - current_].reset(n, capacity);
 }
 
-template <ContactModel Model, bool Sample>
-StepSample ColouredCellKernel::step_with() {
-  const int threads = setup_.threads;
-  const double offset = setup_.box.offset(step_ + 1, setup_.dt);
-  const double half_skin = 0.5 * setup_.skin;
-  const auto& colours = grid_.colours();
-  const std::size_t blocks = block_samples_.size();
+bool ColouredCellKernel::cells_may_be_stale(double max_displacement_squared) const {
+  return neighbour_list_may_be_stale_after(max_displacement_squared, step_ - build_step_, setup_.dt,
+                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
+}
+
+ColouredCellKernel::ShearFrame ColouredCellKernel::shear_frame() const {
+  const LeesEdwardsBox& box = setup_.box;
+  const double build_offset = box.offset(build_step_, setup_.dt);
+  return {box.offset(step_, setup_.dt), build_offset,
+          build_offset + box.image_velocity() * (static_cast<double>(step_ - build_step_) * setup_.dt)};
+}
+
+void ColouredCellKernel::renumber_stamps_if_needed() {
   if (stamp_ >= kLastStamp) {
     history_[current_].restamp(stamp_, 1);
     history_[1 - current_].clear_stamps();
     stamp_ = 1;
   }
+}
+
+// Every colour in turn, this thread's run of its bases, a barrier after each
+// colour. Called by every thread of the team.
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::evaluate_colours(int thread, const ShearFrame& frame, ThreadScratch& scratch) {
+  const auto& colours = grid_.colours();
+  const int threads = setup_.threads;
+  for (std::size_t c = 0; c < colours.size(); ++c) {
+    const std::vector<std::uint32_t>& rows = colours[c];
+    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
+    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
+      process_unit<Model, Sample>(rows[k], frame, scratch);
+    }
+#pragma omp barrier
+  }
+}
+
+// After the colours: this step's history table becomes the one to read, rows
+// that overflowed are regrown (in unit processing order, so the same for any
+// thread count), and the contacts are counted. Serial.
+std::uint64_t ColouredCellKernel::finish_evaluation() {
+  current_ = 1 - current_;
+  ++stamp_;
+  std::vector<HistoryEntry> overflow;
+  for (const auto& rows : grid_.colours()) {
+    for (const std::uint32_t base : rows) {
+      overflow.insert(overflow.end(), units_[base].overflow.begin(), units_[base].overflow.end());
+    }
+  }
+  if (!overflow.empty()) grow_history(overflow);
+  std::uint64_t contacts = 0;
+  for (const UnitScratch& u : units_) contacts += u.contacts;
+  counters_.contact_updates += contacts;
+  return contacts;
+}
+
+template <ContactModel Model, bool Sample>
+StepSample ColouredCellKernel::step_with() {
+  const int threads = setup_.threads;
+  const std::size_t blocks = block_samples_.size();
+  renumber_stamps_if_needed();
 
 #pragma omp parallel num_threads(threads)
   {
@@ -621,41 +679,19 @@ StepSample ColouredCellKernel::step_with() {
       for (const ThreadScratch& t : threads_) max_squared = std::max(max_squared, t.max_displacement_squared);
       ++step_;
       ++counters_.steps;
-      // Within skin / 2 of the build positions, every pair now within r0 was
-      // within r0 + skin then, in neighbouring cells.
-      stale_ = !(setup_.skin > 0.0) || max_squared >= half_skin * half_skin;
+      stale_ = cells_may_be_stale(max_squared);
     }
-    if (stale_) rebuild(thread, threads, offset);
-    for (std::size_t c = 0; c < colours.size(); ++c) {
-      const std::vector<std::uint32_t>& rows = colours[c];
-      const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
-      for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-        process_unit<Model, Sample>(rows[k], offset, scratch);
-      }
-#pragma omp barrier
-    }
+    if (stale_) rebuild(thread, threads, setup_.box.offset(step_, setup_.dt));
+    evaluate_colours<Model, Sample>(thread, shear_frame(), scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
       for (std::ptrdiff_t b = 0; b < count; ++b) sample_block(static_cast<std::size_t>(b));
     }
   }
-  current_ = 1 - current_;
-  ++stamp_;
-  {
-    std::vector<HistoryEntry> overflow;  // in unit processing order
-    for (const auto& rows : colours) {
-      for (const std::uint32_t base : rows) {
-        overflow.insert(overflow.end(), units_[base].overflow.begin(), units_[base].overflow.end());
-      }
-    }
-    if (!overflow.empty()) grow_history(overflow);
-  }
+  const std::uint64_t contacts = finish_evaluation();
 
   StepSample result;
-  std::uint64_t contacts = 0;
-  for (const UnitScratch& u : units_) contacts += u.contacts;
-  counters_.contact_updates += contacts;
   if constexpr (Sample) {
     reset_sample(result, setup_.profile_bins);
     for (const UnitScratch& u : units_) result.contact_virial += u.sample.contact_virial;
@@ -669,6 +705,31 @@ StepSample ColouredCellKernel::step_with() {
   }
   result.contacts = contacts;
   return result;
+}
+
+// The contact pass of a step at the current positions: forces zeroed (as
+// kick_drift leaves them), the same colours, units and pair order.
+template <ContactModel Model>
+void ColouredCellKernel::forces_with() {
+  renumber_stamps_if_needed();
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  std::fill(fz_.begin(), fz_.end(), 0.0);
+  const ShearFrame frame = shear_frame();
+#pragma omp parallel num_threads(setup_.threads)
+  {
+    const int thread = omp_get_thread_num();
+    evaluate_colours<Model, false>(thread, frame, threads_[static_cast<std::size_t>(thread)]);
+  }
+  finish_evaluation();
+}
+
+void ColouredCellKernel::evaluate_forces() {
+  if (setup_.model == ContactModel::series) {
+    forces_with<ContactModel::series>();
+  } else {
+    forces_with<ContactModel::parallel>();
+  }
 }
 
 StepSample ColouredCellKernel::step(bool sample) {

@@ -95,6 +95,10 @@ class ColouredCellKernel {
   void load(const SystemState& state);
   void save(SystemState& state) const;
   StepSample step(bool sample);
+  // Contacts at the current positions (contact law, history advanced, net
+  // forces) without kick, drift, wrap or rebuild: the cells are valid there,
+  // because the last step or load() checked them at these positions.
+  void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
 
  private:
@@ -129,14 +133,34 @@ class ColouredCellKernel {
     double max_displacement_squared = 0.0;
   };
 
+  // The Lees-Edwards offsets that a step's traversal needs. Cells hold the
+  // particles of the last rebuild, and positions move on unwrapped with the
+  // flow, so the image of the layer above is seen two ways: the columns of a
+  // pair across the z boundary are those adjacent at the build offset, and the
+  // image's positions are shifted by that offset plus the image's motion since
+  // (continuous, not reduced mod L, so a pair keeps the image it had).
+  struct ShearFrame {
+    double offset;        // now, in [0, L): minimum images and relative velocities
+    double build_offset;  // at the last rebuild, in [0, L): cell adjacency across z
+    double image_shift;   // build_offset + gamma L (t - t0): x shift of the image above
+  };
+
   static constexpr std::size_t kBlock = 256;  // slots per sampling block
 
   template <ContactModel Model, bool Sample>
   StepSample step_with();
+  template <ContactModel Model>
+  void forces_with();
+  template <ContactModel Model, bool Sample>
+  void evaluate_colours(int thread, const ShearFrame& frame, ThreadScratch& scratch);
+  std::uint64_t finish_evaluation();
+  void renumber_stamps_if_needed();
+  [[nodiscard]] bool cells_may_be_stale(double max_displacement_squared) const;
+  [[nodiscard]] ShearFrame shear_frame() const;
   double kick_drift(std::size_t first, std::size_t last);
   void rebuild(int thread, int threads, double offset);
   template <ContactModel Model, bool Sample>
-  void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
+  void process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch);
   template <ContactModel Model, bool Sample>
   void evaluate_pairs(const std::uint32_t* first, const std::uint32_t* second, std::uint32_t count, double offset,
                       UnitScratch& unit, ThreadScratch& scratch);
@@ -162,6 +186,7 @@ class ColouredCellKernel {
   ContactUpdate<ContactModel::parallel> parallel_update_;
   cells_coloured::ColouredGrid grid_;
   std::uint64_t step_ = 0;
+  std::uint64_t build_step_ = 0;  // step of the last rebuild
 
   Particles particles_;  // storage (cell) order
   Particles sorted_;     // re-sort target
@@ -188,5 +213,6 @@ class ColouredCellKernel {
 };
 
 static_assert(ContactKernel<ColouredCellKernel>);
+static_assert(ForceOnlyKernel<ColouredCellKernel>);
 
 }  // namespace shearbench
