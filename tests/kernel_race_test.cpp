@@ -1,7 +1,8 @@
-// Write races and thread-count dependence of the threaded kernels, and the
+// Write races and thread-count dependence of the threaded kernels, the
 // `cells-coloured` kernel against the oracle on grids of every shape it must
 // handle (odd and even cells per side, tiny grids, Lees-Edwards offsets that are
-// not a multiple of the cell width).
+// not a multiple of the cell width, offsets wrapping between rebuilds), and the
+// benchmark-only race-avoidance variants against their serial reference.
 //
 // Race test (STYLE.md): a simple cubic lattice at a spacing just below r0, every
 // pair overlapping and carrying the same history, no shear, no velocity. Every
@@ -23,6 +24,7 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/race_variants/pair_accumulation.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
 namespace shearbench {
@@ -498,6 +500,40 @@ TEST(ColouredCellsAgainstOracle, PairsAcrossTheShearedBoundarySurviveTheOffsetWr
     EXPECT_GE(kernel->counters().rebuilds, 2u) << "the run should also cross a rebuild";
     EXPECT_GT(image_travel, box.side / coloured_cells_per_side(box.side, c.r0 + c.skin))
         << "the image above should move by more than a cell width between rebuilds";
+  }
+}
+
+// The benchmark-only race-avoidance variants (suite/bench/race_bench.cpp) on a
+// small sheared box with history: every pair's f bitwise the reference's, net
+// forces bitwise where the variant keeps the reference's order (owner ranges
+// with deferred forces on 1 and 2 threads; atomics and per-thread buffers on
+// 1) and within 1e-12 otherwise, no third law bitwise on 1 and 2 threads.
+TEST(RaceVariants, EveryVariantAgreesWithTheSerialReference) {
+  Prepared p = sheared_box(2000, 0.6, 0.05, 0.3, 2.06);
+  {
+    auto oracle = make_kernel("oracle", p.setup);
+    oracle->load(p.state);
+    for (int s = 0; s < 20; ++s) oracle->step(false);
+    oracle->save(p.state);
+  }
+  const race_variants::ContactScene scene = race_variants::from_state(
+      p.state, p.setup.box, p.setup.law, p.setup.dt, p.setup.law.contact_distance + p.setup.skin);
+  ASSERT_GT(scene.contacts(), 1000u);
+  // The two owner ranges must share pairs, or nothing is deferred or contended.
+  const std::vector<std::size_t> bounds = race_variants::split_rows(scene.row_start, 2);
+  std::size_t crossing = 0;
+  for (std::size_t i = 0; i < bounds[1]; ++i) {
+    for (std::uint32_t e = scene.row_start[i]; e < scene.row_start[i + 1]; ++e) crossing += scene.partner[e] >= bounds[1];
+  }
+  EXPECT_GT(crossing, 10u);
+  const std::vector<race_variants::Check> checks = race_variants::check_variants(scene);
+  EXPECT_EQ(checks.size(), 2 * std::size(race_variants::kVariants));
+  for (const race_variants::Check& c : checks) {
+    SCOPED_TRACE(std::string(c.variant) + " on " + std::to_string(c.threads) + " threads");
+    EXPECT_TRUE(c.pair_forces_bitwise);
+    EXPECT_LE(c.net_force_difference, 1e-12);
+    EXPECT_TRUE(c.passed) << "net forces bitwise: " << c.net_forces_bitwise
+                          << ", same on 1 and 2 threads: " << c.same_as_other_thread_count;
   }
 }
 

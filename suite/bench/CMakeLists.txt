@@ -3,3 +3,9 @@ add_executable(shearbench_bench kernel_bench.cpp)
 target_link_libraries(shearbench_bench PRIVATE shearbench_suite benchmark::benchmark shearbench_options)
 target_compile_definitions(shearbench_bench PRIVATE SHEARBENCH_GIT_REVISION="${SHEARBENCH_GIT_REVISION}"
                                                     SHEARBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
+
+# Race-avoidance variants of the contact pass (kernels/race_variants), side by
+# side; checks every variant against the serial reference before timing.
+add_executable(shearbench_race_bench race_bench.cpp)
+target_link_libraries(shearbench_race_bench PRIVATE shearbench_suite benchmark::benchmark shearbench_options)
+target_compile_definitions(shearbench_race_bench PRIVATE SHEARBENCH_GIT_REVISION="${SHEARBENCH_GIT_REVISION}")
