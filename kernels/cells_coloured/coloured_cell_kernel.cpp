@@ -91,6 +91,7 @@ void ColouredCellKernel::load(const SystemState& state) {
   new_slot_.resize(n);
   const double offset = setup_.box.offset(step_, setup_.dt);
   rebuild(0, 1, offset);
+  for (int t = 0; t < setup_.threads; ++t) build_pairs(t, threads_[0]);
   std::vector<std::uint32_t> slot_of(n);
   for (std::size_t k = 0; k < n; ++k) slot_of[particles_.id[k]] = static_cast<std::uint32_t>(k);
   std::vector<std::uint32_t> per_row(n, 0);
@@ -307,9 +308,10 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
 // Evaluates the candidate pairs (i, j) of one unit in their order: the exact
 // contact test, the contact law with history, and the pair force added to both
 // particles (to i, then to j), so that each particle's force is summed in the
-// unit's pair order. Batched per unit, in two passes: the minimum-image
-// separation and relative velocity of every candidate (and a prefetch of its
-// history rows), then the contact law of those within r0. Independent
+// unit's pair order. Batched per unit, in three passes: the minimum-image
+// separation of every candidate, kept (without a branch: the in/out test is
+// unpredictable) when it may be within r0; the relative velocity of the kept
+// ones and a prefetch of their history rows; then the contact law. Independent
 // iterations let the square roots and divisions of successive pairs overlap;
 // passing the geometry through memory between the passes avoids whole-vector
 // reads of just-written Eigen temporaries, which stall on store forwarding
@@ -331,14 +333,28 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   const double* __restrict pvx = p.vx.data();
   const double* __restrict pvy = p.vy.data();
   const double* __restrict pvz = p.vz.data();
+  if (scratch.kept.size() < count) scratch.kept.resize(2 * std::size_t{count});
+  std::uint32_t* __restrict kept_slots = scratch.kept.data();
+  // Pairs with r^2 at or above this cannot have r < r0 after rounding of the sqrt.
+  const double r0_squared_bound = r0 * r0 * (1.0 + 1e-12);
+  std::uint32_t kept = 0;
   for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
     const Separation sep = minimum_image(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
-    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), sep.image_z);
+    const double dx = sep.vector.x(), dy = sep.vector.y(), dz = sep.vector.z();
     PairGeometry& g = geometry[c];
-    g.separation.x() = sep.vector.x();
-    g.separation.y() = sep.vector.y();
-    g.separation.z() = sep.vector.z();
+    g.separation.x() = dx;
+    g.separation.y() = dy;
+    g.separation.z() = dz;
+    g.image_z = sep.image_z;
+    kept_slots[kept] = c;
+    kept += dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+  }
+  for (std::uint32_t k = 0; k < kept; ++k) {
+    const std::uint32_t c = kept_slots[k];
+    const std::uint32_t i = first[c], j = second[c];
+    PairGeometry& g = geometry[c];
+    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), g.image_z);
     g.relative_velocity.x() = dv.x();
     g.relative_velocity.y() = dv.y();
     g.relative_velocity.z() = dv.z();
@@ -354,11 +370,12 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   double* __restrict fy = fy_.data();
   double* __restrict fz = fz_.data();
   std::uint64_t contacts = 0;
-  for (std::uint32_t c = 0; c < count; ++c) {
+  for (std::uint32_t k = 0; k < kept; ++k) {
+    const std::uint32_t c = kept_slots[k];
     const PairGeometry& g = geometry[c];
     const double dx = g.separation.x(), dy = g.separation.y(), dz = g.separation.z();
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (r >= r0) continue;  // rare: the filter passes only a rounding margin beyond r0
+    if (r >= r0) continue;  // rare: r^2 within rounding of r0^2
     const std::uint32_t i = first[c], j = second[c];
     const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
     const std::uint32_t row = i < j ? i : j;
@@ -470,8 +487,12 @@ std::uint32_t segment_slots(const Segment* segments, int count) {
 
 }  // namespace
 
-template <ContactModel Model, bool Sample>
-void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
+// The unit's candidate pairs: every pair of its relations within r0 + skin at
+// the rebuild that has just sorted the cells, in traversal order, which is the
+// order of every later evaluation (and so of the net-force sums) until the
+// next rebuild. With positions at the build positions the image shift is the
+// build offset itself.
+void ColouredCellKernel::build_unit_pairs(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
   const std::uint32_t n = grid_.per_side();
   const std::uint32_t y = base % n, z = base / n;
   const std::uint32_t y_next = y + 1 == n ? 0 : y + 1;
@@ -485,19 +506,16 @@ void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& fram
   // since then (image_shift): see ShearFrame.
   const double c_x = across ? frame.image_shift : 0.0, c_z = across ? side : 0.0;
   const double r0 = setup_.law.contact_distance;
-  // Candidates pass on the shifted distance with a margin; the oracle's test
-  // r < r0 on the minimum-image separation decides.
-  const double threshold = r0 * r0 * (1.0 + 1e-10);
+  // Within r0 + skin now, with a rounding margin: the staleness decision
+  // guarantees that every pair within r0 before the next rebuild is among them.
+  const double reach = r0 + setup_.skin;
+  const double threshold = reach * reach * (1.0 + 1e-10);
   const std::uint32_t* cs = cell_start_.data();
   const double* x = particles_.x.data();
   const double* yy = particles_.y.data();
   const double* zz = particles_.z.data();
 
   UnitScratch& unit = units_[base];
-  unit.contacts = 0;
-  unit.overflow.clear();
-  if constexpr (Sample) unit.sample.contact_virial.setZero();
-
   Segment segments[2 + 3 * kMaxSegmentsPerRow];
   // Candidate pairs of the whole unit: (first[k], second[k]).
   std::uint32_t pairs = 0;
@@ -567,7 +585,18 @@ void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& fram
                             scratch.second.data(), pairs);
     }
   }
-  evaluate_pairs<Model, Sample>(scratch.first.data(), scratch.second.data(), pairs, frame.offset, unit, scratch);
+  unit.first.assign(scratch.first.begin(), scratch.first.begin() + pairs);
+  unit.second.assign(scratch.second.begin(), scratch.second.begin() + pairs);
+}
+
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
+  UnitScratch& unit = units_[base];
+  unit.contacts = 0;
+  unit.overflow.clear();
+  if constexpr (Sample) unit.sample.contact_virial.setZero();
+  evaluate_pairs<Model, Sample>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
+                                frame.offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {
@@ -626,6 +655,18 @@ void ColouredCellKernel::renumber_stamps_if_needed() {
   }
 }
 
+// The candidate pairs of the bases this thread evaluates (its runs of every
+// colour), right after a rebuild; each unit's list is written by the thread
+// that reads it, so no barrier is needed before the evaluation.
+void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
+  const auto& colours = grid_.colours();
+  const ShearFrame frame = shear_frame();
+  for (std::size_t c = 0; c < colours.size(); ++c) {
+    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(setup_.threads + 1)];
+    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) build_unit_pairs(colours[c][k], frame, scratch);
+  }
+}
+
 // Every colour in turn, this thread's run of its bases, a barrier after each
 // colour. Called by every thread of the team.
 template <ContactModel Model, bool Sample>
@@ -681,7 +722,10 @@ StepSample ColouredCellKernel::step_with() {
       ++counters_.steps;
       stale_ = cells_may_be_stale(max_squared);
     }
-    if (stale_) rebuild(thread, threads, setup_.box.offset(step_, setup_.dt));
+    if (stale_) {
+      rebuild(thread, threads, setup_.box.offset(step_, setup_.dt));
+      build_pairs(thread, scratch);
+    }
     evaluate_colours<Model, Sample>(thread, shear_frame(), scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);

@@ -5,13 +5,25 @@
 //
 // Cells and rebuilds. Cells at least r0 + skin wide (coloured_grid.hpp). The
 // particles are re-sorted into cell order (x fastest, then y, then z) at every
-// rebuild and stay in their cells in between: a rebuild comes when a particle
-// has moved by skin / 2 in the lab frame since the last one, so a pair within
-// r0 now was within r0 + skin then, in neighbouring cells. Between rebuilds
-// positions are not wrapped into the box (a z crossing would move a particle
-// out of its cell); minimum_image and image_relative_velocity are exact for any
-// image, and save() and sampling wrap copies. With skin 0 the cells are rebuilt
-// every step and positions are wrapped every step, as the oracle does.
+// rebuild and stay in their storage slots in between. A rebuild comes when
+// neighbour_list_may_be_stale_after (physics/list_staleness.hpp) says so, with
+// displacements measured relative to the mean flow, as the list kernels do:
+// then a pair within r0 now was within r0 + skin at the rebuild, in the image
+// it has now. Between rebuilds positions are not wrapped into the box (a z
+// crossing would move a particle out of its slot's cell); minimum_image and
+// image_relative_velocity are exact for any image, and save() and sampling
+// wrap copies. With skin 0 the cells are rebuilt every step and positions are
+// wrapped every step, as the oracle does.
+//
+// Candidate pairs. At each rebuild every unit (below) lists its pairs within
+// r0 + skin, found through the cells, and every step until the next rebuild
+// evaluates that list: the cells only build the lists. Measured in the mean
+// flow, particles at the top of a large box travel many cell widths between
+// rebuilds, and the Lees-Edwards image above moves with them: across the z
+// boundary the cells adjacent at the build offset are searched, with the image
+// shifted by the build offset (ShearFrame), so the lists depend only on the
+// positions at the rebuild. Since the list is fixed, so is each particle's
+// order of summation between rebuilds.
 //
 // Work units and colouring (AutoPas LCC08, with x collapsed into rows). A base
 // row (y, z) owns the 2 x 2 block of rows A = (y, z), B = (y + 1, z),
@@ -65,11 +77,12 @@
 // slot range). The row is one of the pair's two particles, both in the block
 // of the base that handles the pair, so history writes are race-free too.
 //
-// Traversal of a unit. For each cell of rows A and B the candidate cells'
-// positions are gathered once, with their image shifts applied, into one
-// contiguous array; each particle scans it with AVX-512 (scalar otherwise) and
-// keeps the pairs within r0 (plus a rounding margin) without branching. The
-// pairs of the whole unit are then evaluated in one batch (evaluate_pairs).
+// Traversal of a unit. At a rebuild, for each cell of rows A and B the
+// candidate cells' positions are gathered once, with their image shifts
+// applied, into one contiguous array; each particle scans it with AVX-512
+// (scalar otherwise) and keeps the pairs within r0 + skin (plus a rounding
+// margin) without branching: the unit's list. Every step evaluates the list in
+// one batch (evaluate_pairs), keeping the pairs within r0.
 
 #include <cstdint>
 #include <string_view>
@@ -86,8 +99,9 @@ class ColouredCellKernel {
  public:
   static constexpr std::string_view name = "cells-coloured";
   static constexpr std::string_view description =
-      "cell lists sorted by cell, rows of cells coloured in (y, z) parity with the Lees-Edwards shift inside "
-      "each unit, no atomics, per-slot pair history (bitwise identical for 1 and 2 threads)";
+      "particles sorted by cell, per-unit pair lists with skin built from the cells, rows of cells coloured in "
+      "(y, z) parity with the Lees-Edwards shift inside each unit, no atomics, per-slot pair history (bitwise "
+      "identical for 1 and 2 threads)";
   static constexpr int max_threads = 2;
 
   explicit ColouredCellKernel(const KernelSetup& setup);
@@ -111,6 +125,9 @@ class ColouredCellKernel {
 
   // What one base accumulates, padded so that two bases never share a line.
   struct alignas(64) UnitScratch {
+    // Candidate pairs (first[k], second[k]) of the unit's relations, storage
+    // slots within r0 + skin at the last rebuild, in traversal order.
+    std::vector<std::uint32_t> first, second;
     std::uint64_t contacts = 0;
     StepSample sample;  // contact virial only
     std::vector<cells_coloured::HistoryEntry> overflow;
@@ -121,11 +138,13 @@ class ColouredCellKernel {
   struct PairGeometry {
     Vec3 separation;
     Vec3 relative_velocity;
+    int image_z;
   };
 
   struct alignas(64) ThreadScratch {
     std::vector<PairGeometry> geometry;
-    std::vector<std::uint32_t> first, second;  // candidate pairs of the unit being processed
+    std::vector<std::uint32_t> first, second;  // candidate pairs of the unit being built
+    std::vector<std::uint32_t> kept;           // candidates that may be within r0
     std::vector<double> gathered_x, gathered_y, gathered_z;  // candidates of one cell, shifted
     std::vector<std::uint32_t> gathered_slot;
     std::vector<std::uint32_t> cell_counts;
@@ -159,6 +178,8 @@ class ColouredCellKernel {
   [[nodiscard]] ShearFrame shear_frame() const;
   double kick_drift(std::size_t first, std::size_t last);
   void rebuild(int thread, int threads, double offset);
+  void build_pairs(int thread, ThreadScratch& scratch);
+  void build_unit_pairs(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch);
   template <ContactModel Model, bool Sample>
   void process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch);
   template <ContactModel Model, bool Sample>
