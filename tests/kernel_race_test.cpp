@@ -424,16 +424,16 @@ TEST(ColouredCellsAgainstOracle, ShortShearedTrajectoryFollowsTheOracleWithinAGr
   }
 }
 
-// cells-coloured keeps its cells from one rebuild to the next while the shear
-// strain grows (the staleness decision measures displacements relative to the
-// mean flow), so across the z boundary it sees the image above through the
-// cells adjacent at the build offset, shifted by the offset that has moved on
-// since, unreduced. Here the offset passes L (and restarts at 0) some 50 steps
-// after a rebuild: pairs across the boundary must still be found, with the
-// oracle's forces, until the next rebuild and after it. Small velocity
-// fluctuations make the rebuilds rare, so that the image above has moved by
-// more than a cell width before the next one: columns taken at the current
-// offset instead of the build offset would then miss pairs (they do: tested).
+// cells-coloured keeps its per-unit pair lists from one rebuild to the next
+// while the shear strain grows (the staleness decision measures displacements
+// relative to the mean flow), so the image above travels more than a cell
+// width between rebuilds and the cell adjacency across the z boundary changes
+// under the lists. Here the offset also passes L (and restarts at 0) some 50
+// steps after a rebuild: pairs across the boundary must still be found, with
+// the oracle's forces, until the next rebuild and after it. Small velocity
+// fluctuations make the rebuilds rare. Tested to fail: lists cut at r0 + skin/2
+// instead of r0 + skin, and (before the lists) a stencil taken at the current
+// offset or an image shift reduced mod L.
 TEST(ColouredCellsAgainstOracle, PairsAcrossTheShearedBoundarySurviveTheOffsetWrappingBetweenRebuilds) {
   // 17 cells per side: the image can travel up to 2.5 cell widths between
   // rebuilds (a strain of skin / r0), more than a misplaced stencil absorbs.

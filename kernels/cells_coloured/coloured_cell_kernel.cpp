@@ -488,11 +488,10 @@ std::uint32_t segment_slots(const Segment* segments, int count) {
 }  // namespace
 
 // The unit's candidate pairs: every pair of its relations within r0 + skin at
-// the rebuild that has just sorted the cells, in traversal order, which is the
-// order of every later evaluation (and so of the net-force sums) until the
-// next rebuild. With positions at the build positions the image shift is the
-// build offset itself.
-void ColouredCellKernel::build_unit_pairs(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
+// the rebuild that has just sorted the cells (positions and Lees-Edwards
+// offset of that step), in traversal order, which is the order of every later
+// evaluation (and so of the net-force sums) until the next rebuild.
+void ColouredCellKernel::build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch) {
   const std::uint32_t n = grid_.per_side();
   const std::uint32_t y = base % n, z = base / n;
   const std::uint32_t y_next = y + 1 == n ? 0 : y + 1;
@@ -501,10 +500,7 @@ void ColouredCellKernel::build_unit_pairs(std::uint32_t base, const ShearFrame& 
   const double side = setup_.box.side;
   const double b_y = y + 1 == n ? side : 0.0;  // image shift of row B
   const bool across = z + 1 == n;               // rows C and D are the Lees-Edwards image above
-  // Across the z boundary the columns follow the cells at the last rebuild
-  // (build_offset) and the positions the image that moved on with the flow
-  // since then (image_shift): see ShearFrame.
-  const double c_x = across ? frame.image_shift : 0.0, c_z = across ? side : 0.0;
+  const double c_x = across ? build_offset : 0.0, c_z = across ? side : 0.0;
   const double r0 = setup_.law.contact_distance;
   // Within r0 + skin now, with a rounding margin: the staleness decision
   // guarantees that every pair within r0 before the next rebuild is among them.
@@ -537,7 +533,7 @@ void ColouredCellKernel::build_unit_pairs(std::uint32_t base, const ShearFrame& 
   };
   auto columns_above = [&](std::uint32_t cx, std::int64_t& first, std::int64_t& last) {
     if (across) {
-      grid_.shifted_columns(cx, frame.build_offset, first, last);
+      grid_.shifted_columns(cx, c_x, first, last);
     } else {
       first = static_cast<std::int64_t>(cx) - 1;
       last = static_cast<std::int64_t>(cx) + 1;
@@ -590,13 +586,13 @@ void ColouredCellKernel::build_unit_pairs(std::uint32_t base, const ShearFrame& 
 }
 
 template <ContactModel Model, bool Sample>
-void ColouredCellKernel::process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch) {
+void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
   UnitScratch& unit = units_[base];
   unit.contacts = 0;
   unit.overflow.clear();
   if constexpr (Sample) unit.sample.contact_virial.setZero();
   evaluate_pairs<Model, Sample>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
-                                frame.offset, unit, scratch);
+                                offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {
@@ -640,13 +636,6 @@ bool ColouredCellKernel::cells_may_be_stale(double max_displacement_squared) con
                                            setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
 }
 
-ColouredCellKernel::ShearFrame ColouredCellKernel::shear_frame() const {
-  const LeesEdwardsBox& box = setup_.box;
-  const double build_offset = box.offset(build_step_, setup_.dt);
-  return {box.offset(step_, setup_.dt), build_offset,
-          build_offset + box.image_velocity() * (static_cast<double>(step_ - build_step_) * setup_.dt)};
-}
-
 void ColouredCellKernel::renumber_stamps_if_needed() {
   if (stamp_ >= kLastStamp) {
     history_[current_].restamp(stamp_, 1);
@@ -660,24 +649,26 @@ void ColouredCellKernel::renumber_stamps_if_needed() {
 // that reads it, so no barrier is needed before the evaluation.
 void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
   const auto& colours = grid_.colours();
-  const ShearFrame frame = shear_frame();
+  const double build_offset = setup_.box.offset(build_step_, setup_.dt);
   for (std::size_t c = 0; c < colours.size(); ++c) {
     const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(setup_.threads + 1)];
-    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) build_unit_pairs(colours[c][k], frame, scratch);
+    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
+      build_unit_pairs(colours[c][k], build_offset, scratch);
+    }
   }
 }
 
 // Every colour in turn, this thread's run of its bases, a barrier after each
 // colour. Called by every thread of the team.
 template <ContactModel Model, bool Sample>
-void ColouredCellKernel::evaluate_colours(int thread, const ShearFrame& frame, ThreadScratch& scratch) {
+void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch) {
   const auto& colours = grid_.colours();
   const int threads = setup_.threads;
   for (std::size_t c = 0; c < colours.size(); ++c) {
     const std::vector<std::uint32_t>& rows = colours[c];
     const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
     for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-      process_unit<Model, Sample>(rows[k], frame, scratch);
+      process_unit<Model, Sample>(rows[k], offset, scratch);
     }
 #pragma omp barrier
   }
@@ -722,11 +713,12 @@ StepSample ColouredCellKernel::step_with() {
       ++counters_.steps;
       stale_ = cells_may_be_stale(max_squared);
     }
+    const double offset = setup_.box.offset(step_, setup_.dt);  // step_ is the new step here
     if (stale_) {
-      rebuild(thread, threads, setup_.box.offset(step_, setup_.dt));
+      rebuild(thread, threads, offset);
       build_pairs(thread, scratch);
     }
-    evaluate_colours<Model, Sample>(thread, shear_frame(), scratch);
+    evaluate_colours<Model, Sample>(thread, offset, scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
@@ -759,11 +751,11 @@ void ColouredCellKernel::forces_with() {
   std::fill(fx_.begin(), fx_.end(), 0.0);
   std::fill(fy_.begin(), fy_.end(), 0.0);
   std::fill(fz_.begin(), fz_.end(), 0.0);
-  const ShearFrame frame = shear_frame();
+  const double offset = setup_.box.offset(step_, setup_.dt);
 #pragma omp parallel num_threads(setup_.threads)
   {
     const int thread = omp_get_thread_num();
-    evaluate_colours<Model, false>(thread, frame, threads_[static_cast<std::size_t>(thread)]);
+    evaluate_colours<Model, false>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
   }
   finish_evaluation();
 }

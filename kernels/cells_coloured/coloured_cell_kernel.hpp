@@ -16,14 +16,15 @@
 // wrapped every step, as the oracle does.
 //
 // Candidate pairs. At each rebuild every unit (below) lists its pairs within
-// r0 + skin, found through the cells, and every step until the next rebuild
-// evaluates that list: the cells only build the lists. Measured in the mean
-// flow, particles at the top of a large box travel many cell widths between
-// rebuilds, and the Lees-Edwards image above moves with them: across the z
-// boundary the cells adjacent at the build offset are searched, with the image
-// shifted by the build offset (ShearFrame), so the lists depend only on the
-// positions at the rebuild. Since the list is fixed, so is each particle's
-// order of summation between rebuilds.
+// r0 + skin, found through the cells at the rebuild's positions and offset,
+// and every step until the next rebuild evaluates that list: the cells only
+// build the lists. That is what lets the staleness be measured in the mean
+// flow: particles at the top of a large box then travel several cell widths
+// between rebuilds, and the Lees-Edwards image above with them, so the cell
+// adjacency across the z boundary changes with the offset long before a
+// rebuild is due; a list fixed at the rebuild, evaluated with minimum_image at
+// the current offset, does not depend on it. Since the list is fixed, so is
+// each particle's order of summation between rebuilds.
 //
 // Work units and colouring (AutoPas LCC08, with x collapsed into rows). A base
 // row (y, z) owns the 2 x 2 block of rows A = (y, z), B = (y + 1, z),
@@ -152,18 +153,6 @@ class ColouredCellKernel {
     double max_displacement_squared = 0.0;
   };
 
-  // The Lees-Edwards offsets that a step's traversal needs. Cells hold the
-  // particles of the last rebuild, and positions move on unwrapped with the
-  // flow, so the image of the layer above is seen two ways: the columns of a
-  // pair across the z boundary are those adjacent at the build offset, and the
-  // image's positions are shifted by that offset plus the image's motion since
-  // (continuous, not reduced mod L, so a pair keeps the image it had).
-  struct ShearFrame {
-    double offset;        // now, in [0, L): minimum images and relative velocities
-    double build_offset;  // at the last rebuild, in [0, L): cell adjacency across z
-    double image_shift;   // build_offset + gamma L (t - t0): x shift of the image above
-  };
-
   static constexpr std::size_t kBlock = 256;  // slots per sampling block
 
   template <ContactModel Model, bool Sample>
@@ -171,17 +160,16 @@ class ColouredCellKernel {
   template <ContactModel Model>
   void forces_with();
   template <ContactModel Model, bool Sample>
-  void evaluate_colours(int thread, const ShearFrame& frame, ThreadScratch& scratch);
+  void evaluate_colours(int thread, double offset, ThreadScratch& scratch);
   std::uint64_t finish_evaluation();
   void renumber_stamps_if_needed();
   [[nodiscard]] bool cells_may_be_stale(double max_displacement_squared) const;
-  [[nodiscard]] ShearFrame shear_frame() const;
   double kick_drift(std::size_t first, std::size_t last);
   void rebuild(int thread, int threads, double offset);
   void build_pairs(int thread, ThreadScratch& scratch);
-  void build_unit_pairs(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch);
+  void build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch);
   template <ContactModel Model, bool Sample>
-  void process_unit(std::uint32_t base, const ShearFrame& frame, ThreadScratch& scratch);
+  void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
   template <ContactModel Model, bool Sample>
   void evaluate_pairs(const std::uint32_t* first, const std::uint32_t* second, std::uint32_t count, double offset,
                       UnitScratch& unit, ThreadScratch& scratch);
