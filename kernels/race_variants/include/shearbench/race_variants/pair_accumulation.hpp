@@ -94,7 +94,8 @@ struct ContactScene {
     full_partner.resize(2 * contacts());
     full_pair.resize(2 * contacts());
     full_is_lower.resize(2 * contacts());
-    // Rows ascending, so every full row lists its partners in ascending order.
+    // Every row lists its partners in ascending order: first those below it
+    // (this loop, rows ascending), then those above it (the next loop).
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t e = row_start[i]; e < row_start[i + 1]; ++e) {
         const std::uint32_t j = partner[e];
@@ -103,8 +104,6 @@ struct ContactScene {
         full_pair[a] = e;
         full_is_lower[a] = 0;
       }
-      // Entries of row i as the lower particle come after those where it is the
-      // higher one; their partners are all above i, so the order stays ascending.
     }
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t e = row_start[i]; e < row_start[i + 1]; ++e) {
