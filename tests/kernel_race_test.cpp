@@ -1,7 +1,8 @@
-// Write races and thread-count dependence of the threaded kernels, and the
+// Write races and thread-count dependence of the threaded kernels, the
 // `cells-coloured` kernel against the oracle on grids of every shape it must
 // handle (odd and even cells per side, tiny grids, Lees-Edwards offsets that are
-// not a multiple of the cell width).
+// not a multiple of the cell width, offsets wrapping between rebuilds), and the
+// benchmark-only race-avoidance variants against their serial reference.
 //
 // Race test (STYLE.md): a simple cubic lattice at a spacing just below r0, every
 // pair overlapping and carrying the same history, no shear, no velocity. Every
@@ -23,6 +24,7 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/race_variants/pair_accumulation.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
 namespace shearbench {
@@ -419,6 +421,119 @@ TEST(ColouredCellsAgainstOracle, ShortShearedTrajectoryFollowsTheOracleWithinAGr
       }
       EXPECT_GT(kernel->counters().rebuilds, 2u);
     }
+  }
+}
+
+// cells-coloured keeps its per-unit pair lists from one rebuild to the next
+// while the shear strain grows (the staleness decision measures displacements
+// relative to the mean flow), so the image above travels more than a cell
+// width between rebuilds and the cell adjacency across the z boundary changes
+// under the lists. Here the offset also passes L (and restarts at 0) some 50
+// steps after a rebuild: pairs across the boundary must still be found, with
+// the oracle's forces, until the next rebuild and after it. Small velocity
+// fluctuations make the rebuilds rare. Tested to fail: lists cut at r0 + skin/2
+// instead of r0 + skin, and (before the lists) a stencil taken at the current
+// offset or an image shift reduced mod L.
+TEST(ColouredCellsAgainstOracle, PairsAcrossTheShearedBoundarySurviveTheOffsetWrappingBetweenRebuilds) {
+  // 17 cells per side: the image can travel up to 2.5 cell widths between
+  // rebuilds (a strain of skin / r0), more than a misplaced stencil absorbs.
+  const BoxCase c{8000, 0.5, 0.3, 2.06};
+  Prepared p = sheared_box(c.particles, c.phi, 0.05, c.skin, c.r0);
+  const LeesEdwardsBox& box = p.setup.box;
+  const double dt = p.setup.dt;
+  for (std::size_t k = 0; k < p.state.size(); ++k) {
+    Vec3& v = p.state.velocity[k];
+    const double affine = box.shear_rate * p.state.position[k].z();
+    v = 0.02 * v;
+    v.x() += 0.98 * affine;
+  }
+  // The first step from which the offset wraps within 40 to 60 steps.
+  std::uint64_t start = p.state.step;
+  while (!(box.offset(start + 60, dt) < box.offset(start + 40, dt))) ++start;
+  p.state.step = start;
+  {
+    auto oracle = make_kernel("oracle", p.setup);  // contacts with history
+    oracle->load(p.state);
+    for (int s = 0; s < 3; ++s) oracle->step(false);
+    oracle->save(p.state);
+  }
+  constexpr int kSteps = 250;
+  // The kernel's positions are unwrapped by up to a few a beyond L, the
+  // oracle's wrapped: separations differ by rounding of order ulp(L) ~ 1e-14,
+  // which the slow, barely compressed contacts here (f ~ 1e-2) carry into f at
+  // about 2e-12 relative within 60 steps. A missed pair fails the pair match
+  // exactly, and a pair seen through a wrong image would be off by O(1).
+  constexpr double kRel = 1e-9;
+  for (int threads = 1; threads <= 2; ++threads) {
+    SCOPED_TRACE(describe(c, p.setup) + ", " + std::to_string(threads) + " threads");
+    KernelSetup setup = p.setup;
+    setup.threads = threads;
+    auto oracle = make_kernel("oracle", p.setup);
+    auto kernel = make_kernel("cells-coloured", setup);
+    oracle->load(p.state);
+    kernel->load(p.state);
+    bool wrapped_between_rebuilds = false;
+    std::size_t across_after_wrap = 0;
+    double image_travel = 0.0;  // of the image above, from load() to the first rebuild
+    for (int s = 1; s <= kSteps; ++s) {
+      const std::uint64_t rebuilds_before = kernel->counters().rebuilds;
+      oracle->step(false);
+      kernel->step(false);
+      SystemState o, k;
+      oracle->save(o);
+      kernel->save(k);
+      SCOPED_TRACE("step " + std::to_string(s));
+      ASSERT_TRUE(contacts_match(o, k, kRel));
+      const bool wrap = box.offset(k.step, dt) < box.offset(k.step - 1, dt);
+      if (wrap && kernel->counters().rebuilds == rebuilds_before && rebuilds_before == 1) {
+        wrapped_between_rebuilds = true;  // the cells are still those of load()
+      }
+      if (kernel->counters().rebuilds == 1) image_travel = box.image_velocity() * s * dt;
+      if (wrapped_between_rebuilds && kernel->counters().rebuilds == 1) {
+        for (const ContactRecord& r : k.contacts) {
+          across_after_wrap += std::fabs(k.position[r.i].z() - k.position[r.j].z()) > box.side / 2;
+        }
+      }
+    }
+    EXPECT_TRUE(wrapped_between_rebuilds) << "the offset should wrap before the first rebuild after load()";
+    EXPECT_GT(across_after_wrap, 0u) << "contacts across the z boundary after the wrap, before the next rebuild";
+    EXPECT_GE(kernel->counters().rebuilds, 2u) << "the run should also cross a rebuild";
+    EXPECT_GT(image_travel, box.side / coloured_cells_per_side(box.side, c.r0 + c.skin))
+        << "the image above should move by more than a cell width between rebuilds";
+  }
+}
+
+// The benchmark-only race-avoidance variants (suite/bench/race_bench.cpp) on a
+// small sheared box with history: every pair's f bitwise the reference's, net
+// forces bitwise where the variant keeps the reference's order (owner ranges
+// with deferred forces on 1 and 2 threads; atomics and per-thread buffers on
+// 1) and within 1e-12 otherwise, no third law bitwise on 1 and 2 threads.
+TEST(RaceVariants, EveryVariantAgreesWithTheSerialReference) {
+  Prepared p = sheared_box(2000, 0.6, 0.05, 0.3, 2.06);
+  {
+    auto oracle = make_kernel("oracle", p.setup);
+    oracle->load(p.state);
+    for (int s = 0; s < 20; ++s) oracle->step(false);
+    oracle->save(p.state);
+  }
+  const race_variants::ContactScene scene = race_variants::from_state(
+      p.state, p.setup.box, p.setup.law, p.setup.dt, p.setup.law.contact_distance + p.setup.skin);
+  ASSERT_GT(scene.contacts(), 1000u);
+  // The two owner ranges must share pairs, or nothing is deferred or contended.
+  const std::vector<std::size_t> bounds = race_variants::split_rows(scene.row_start, 2);
+  std::size_t crossing = 0;
+  for (std::size_t i = 0; i < bounds[1]; ++i) {
+    for (std::uint32_t e = scene.row_start[i]; e < scene.row_start[i + 1]; ++e) crossing += scene.partner[e] >= bounds[1];
+  }
+  EXPECT_GT(crossing, 10u);
+  const std::vector<race_variants::Check> checks = race_variants::check_variants(scene);
+  EXPECT_EQ(checks.size(), 2 * std::size(race_variants::kVariants));
+  for (const race_variants::Check& c : checks) {
+    SCOPED_TRACE(std::string(c.variant) + " on " + std::to_string(c.threads) + " threads");
+    EXPECT_TRUE(c.pair_forces_bitwise);
+    EXPECT_LE(c.net_force_difference, 1e-12);
+    EXPECT_TRUE(c.passed) << "net forces bitwise: " << c.net_forces_bitwise
+                          << ", same on 1 and 2 threads: " << c.same_as_other_thread_count;
   }
 }
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 namespace shearbench {
@@ -90,6 +91,7 @@ void ColouredCellKernel::load(const SystemState& state) {
   new_slot_.resize(n);
   const double offset = setup_.box.offset(step_, setup_.dt);
   rebuild(0, 1, offset);
+  for (int t = 0; t < setup_.threads; ++t) build_pairs(t, threads_[0]);
   std::vector<std::uint32_t> slot_of(n);
   for (std::size_t k = 0; k < n; ++k) slot_of[particles_.id[k]] = static_cast<std::uint32_t>(k);
   std::vector<std::uint32_t> per_row(n, 0);
@@ -225,6 +227,7 @@ void ColouredCellKernel::rebuild(int thread, int threads, double offset) {
     std::swap(particles_, sorted_);
     current_ = 1 - current_;
     ++counters_.rebuilds;
+    build_step_ = step_;
     split_colours(setup_.threads);
     std::vector<HistoryEntry> overflow;
     for (const ThreadScratch& t : threads_) overflow.insert(overflow.end(), t.overflow.begin(), t.overflow.end());
@@ -263,8 +266,13 @@ void ColouredCellKernel::split_colours(int threads) {
   }
 }
 
+// Kick, drift, and the largest squared displacement since the last rebuild
+// relative to the mean flow: x - x(t0) - gamma z(t0) (t - t0) e_x, with t the
+// time after this drift (positions are not wrapped between rebuilds, so z(t0)
+// is the build height of the same image).
 double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
   const double dt = setup_.dt;
+  const double affine_strain_rate = setup_.box.shear_rate * (static_cast<double>(step_ + 1 - build_step_) * dt);
   const double kick = dt * (1.0 / setup_.mass);
   Particles& p = particles_;
   double* __restrict x = p.x.data();
@@ -290,7 +298,7 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
     fx[k] = 0.0;
     fy[k] = 0.0;
     fz[k] = 0.0;
-    const double dx = x[k] - bx[k], dy = y[k] - by[k], dz = z[k] - bz[k];
+    const double dx = x[k] - bx[k] - affine_strain_rate * bz[k], dy = y[k] - by[k], dz = z[k] - bz[k];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max_squared = d2 > max_squared ? d2 : max_squared;
   }
@@ -300,9 +308,10 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
 // Evaluates the candidate pairs (i, j) of one unit in their order: the exact
 // contact test, the contact law with history, and the pair force added to both
 // particles (to i, then to j), so that each particle's force is summed in the
-// unit's pair order. Batched per unit, in two passes: the minimum-image
-// separation and relative velocity of every candidate (and a prefetch of its
-// history rows), then the contact law of those within r0. Independent
+// unit's pair order. Batched per unit, in three passes: the minimum-image
+// separation of every candidate, kept (without a branch: the in/out test is
+// unpredictable) when it may be within r0; the relative velocity of the kept
+// ones and a prefetch of their history rows; then the contact law. Independent
 // iterations let the square roots and divisions of successive pairs overlap;
 // passing the geometry through memory between the passes avoids whole-vector
 // reads of just-written Eigen temporaries, which stall on store forwarding
@@ -324,14 +333,28 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   const double* __restrict pvx = p.vx.data();
   const double* __restrict pvy = p.vy.data();
   const double* __restrict pvz = p.vz.data();
+  if (scratch.kept.size() < count) scratch.kept.resize(2 * std::size_t{count});
+  std::uint32_t* __restrict kept_slots = scratch.kept.data();
+  // Pairs with r^2 at or above this cannot have r < r0 after rounding of the sqrt.
+  const double r0_squared_bound = r0 * r0 * (1.0 + 1e-12);
+  std::uint32_t kept = 0;
   for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
     const Separation sep = minimum_image(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
-    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), sep.image_z);
+    const double dx = sep.vector.x(), dy = sep.vector.y(), dz = sep.vector.z();
     PairGeometry& g = geometry[c];
-    g.separation.x() = sep.vector.x();
-    g.separation.y() = sep.vector.y();
-    g.separation.z() = sep.vector.z();
+    g.separation.x() = dx;
+    g.separation.y() = dy;
+    g.separation.z() = dz;
+    g.image_z = sep.image_z;
+    kept_slots[kept] = c;
+    kept += dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+  }
+  for (std::uint32_t k = 0; k < kept; ++k) {
+    const std::uint32_t c = kept_slots[k];
+    const std::uint32_t i = first[c], j = second[c];
+    PairGeometry& g = geometry[c];
+    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), g.image_z);
     g.relative_velocity.x() = dv.x();
     g.relative_velocity.y() = dv.y();
     g.relative_velocity.z() = dv.z();
@@ -347,11 +370,12 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   double* __restrict fy = fy_.data();
   double* __restrict fz = fz_.data();
   std::uint64_t contacts = 0;
-  for (std::uint32_t c = 0; c < count; ++c) {
+  for (std::uint32_t k = 0; k < kept; ++k) {
+    const std::uint32_t c = kept_slots[k];
     const PairGeometry& g = geometry[c];
     const double dx = g.separation.x(), dy = g.separation.y(), dz = g.separation.z();
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (r >= r0) continue;  // rare: the filter passes only a rounding margin beyond r0
+    if (r >= r0) continue;  // rare: r^2 within rounding of r0^2
     const std::uint32_t i = first[c], j = second[c];
     const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
     const std::uint32_t row = i < j ? i : j;
@@ -463,8 +487,11 @@ std::uint32_t segment_slots(const Segment* segments, int count) {
 
 }  // namespace
 
-template <ContactModel Model, bool Sample>
-void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
+// The unit's candidate pairs: every pair of its relations within r0 + skin at
+// the rebuild that has just sorted the cells (positions and Lees-Edwards
+// offset of that step), in traversal order, which is the order of every later
+// evaluation (and so of the net-force sums) until the next rebuild.
+void ColouredCellKernel::build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch) {
   const std::uint32_t n = grid_.per_side();
   const std::uint32_t y = base % n, z = base / n;
   const std::uint32_t y_next = y + 1 == n ? 0 : y + 1;
@@ -473,21 +500,18 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
   const double side = setup_.box.side;
   const double b_y = y + 1 == n ? side : 0.0;  // image shift of row B
   const bool across = z + 1 == n;               // rows C and D are the Lees-Edwards image above
-  const double c_x = across ? offset : 0.0, c_z = across ? side : 0.0;
+  const double c_x = across ? build_offset : 0.0, c_z = across ? side : 0.0;
   const double r0 = setup_.law.contact_distance;
-  // Candidates pass on the shifted distance with a margin; the oracle's test
-  // r < r0 on the minimum-image separation decides.
-  const double threshold = r0 * r0 * (1.0 + 1e-10);
+  // Within r0 + skin now, with a rounding margin: the staleness decision
+  // guarantees that every pair within r0 before the next rebuild is among them.
+  const double reach = r0 + setup_.skin;
+  const double threshold = reach * reach * (1.0 + 1e-10);
   const std::uint32_t* cs = cell_start_.data();
   const double* x = particles_.x.data();
   const double* yy = particles_.y.data();
   const double* zz = particles_.z.data();
 
   UnitScratch& unit = units_[base];
-  unit.contacts = 0;
-  unit.overflow.clear();
-  if constexpr (Sample) unit.sample.contact_virial.setZero();
-
   Segment segments[2 + 3 * kMaxSegmentsPerRow];
   // Candidate pairs of the whole unit: (first[k], second[k]).
   std::uint32_t pairs = 0;
@@ -557,7 +581,18 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
                             scratch.second.data(), pairs);
     }
   }
-  evaluate_pairs<Model, Sample>(scratch.first.data(), scratch.second.data(), pairs, offset, unit, scratch);
+  unit.first.assign(scratch.first.begin(), scratch.first.begin() + pairs);
+  unit.second.assign(scratch.second.begin(), scratch.second.begin() + pairs);
+}
+
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
+  UnitScratch& unit = units_[base];
+  unit.contacts = 0;
+  unit.overflow.clear();
+  if constexpr (Sample) unit.sample.contact_virial.setZero();
+  evaluate_pairs<Model, Sample>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
+                                offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {
@@ -596,18 +631,73 @@ void ColouredCellKernel::grow_history(const std::vector<HistoryEntry>& overflow)
   history_[1 - current_].reset(n, capacity);
 }
 
-template <ContactModel Model, bool Sample>
-StepSample ColouredCellKernel::step_with() {
-  const int threads = setup_.threads;
-  const double offset = setup_.box.offset(step_ + 1, setup_.dt);
-  const double half_skin = 0.5 * setup_.skin;
-  const auto& colours = grid_.colours();
-  const std::size_t blocks = block_samples_.size();
+bool ColouredCellKernel::cells_may_be_stale(double max_displacement_squared) const {
+  return neighbour_list_may_be_stale_after(max_displacement_squared, step_ - build_step_, setup_.dt,
+                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
+}
+
+void ColouredCellKernel::renumber_stamps_if_needed() {
   if (stamp_ >= kLastStamp) {
     history_[current_].restamp(stamp_, 1);
     history_[1 - current_].clear_stamps();
     stamp_ = 1;
   }
+}
+
+// The candidate pairs of the bases this thread evaluates (its runs of every
+// colour), right after a rebuild; each unit's list is written by the thread
+// that reads it, so no barrier is needed before the evaluation.
+void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
+  const auto& colours = grid_.colours();
+  const double build_offset = setup_.box.offset(build_step_, setup_.dt);
+  for (std::size_t c = 0; c < colours.size(); ++c) {
+    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(setup_.threads + 1)];
+    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
+      build_unit_pairs(colours[c][k], build_offset, scratch);
+    }
+  }
+}
+
+// Every colour in turn, this thread's run of its bases, a barrier after each
+// colour. Called by every thread of the team.
+template <ContactModel Model, bool Sample>
+void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch) {
+  const auto& colours = grid_.colours();
+  const int threads = setup_.threads;
+  for (std::size_t c = 0; c < colours.size(); ++c) {
+    const std::vector<std::uint32_t>& rows = colours[c];
+    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
+    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
+      process_unit<Model, Sample>(rows[k], offset, scratch);
+    }
+#pragma omp barrier
+  }
+}
+
+// After the colours: this step's history table becomes the one to read, rows
+// that overflowed are regrown (in unit processing order, so the same for any
+// thread count), and the contacts are counted. Serial.
+std::uint64_t ColouredCellKernel::finish_evaluation() {
+  current_ = 1 - current_;
+  ++stamp_;
+  std::vector<HistoryEntry> overflow;
+  for (const auto& rows : grid_.colours()) {
+    for (const std::uint32_t base : rows) {
+      overflow.insert(overflow.end(), units_[base].overflow.begin(), units_[base].overflow.end());
+    }
+  }
+  if (!overflow.empty()) grow_history(overflow);
+  std::uint64_t contacts = 0;
+  for (const UnitScratch& u : units_) contacts += u.contacts;
+  counters_.contact_updates += contacts;
+  return contacts;
+}
+
+template <ContactModel Model, bool Sample>
+StepSample ColouredCellKernel::step_with() {
+  const int threads = setup_.threads;
+  const std::size_t blocks = block_samples_.size();
+  renumber_stamps_if_needed();
 
 #pragma omp parallel num_threads(threads)
   {
@@ -621,41 +711,23 @@ StepSample ColouredCellKernel::step_with() {
       for (const ThreadScratch& t : threads_) max_squared = std::max(max_squared, t.max_displacement_squared);
       ++step_;
       ++counters_.steps;
-      // Within skin / 2 of the build positions, every pair now within r0 was
-      // within r0 + skin then, in neighbouring cells.
-      stale_ = !(setup_.skin > 0.0) || max_squared >= half_skin * half_skin;
+      stale_ = cells_may_be_stale(max_squared);
     }
-    if (stale_) rebuild(thread, threads, offset);
-    for (std::size_t c = 0; c < colours.size(); ++c) {
-      const std::vector<std::uint32_t>& rows = colours[c];
-      const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
-      for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-        process_unit<Model, Sample>(rows[k], offset, scratch);
-      }
-#pragma omp barrier
+    const double offset = setup_.box.offset(step_, setup_.dt);  // step_ is the new step here
+    if (stale_) {
+      rebuild(thread, threads, offset);
+      build_pairs(thread, scratch);
     }
+    evaluate_colours<Model, Sample>(thread, offset, scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
       for (std::ptrdiff_t b = 0; b < count; ++b) sample_block(static_cast<std::size_t>(b));
     }
   }
-  current_ = 1 - current_;
-  ++stamp_;
-  {
-    std::vector<HistoryEntry> overflow;  // in unit processing order
-    for (const auto& rows : colours) {
-      for (const std::uint32_t base : rows) {
-        overflow.insert(overflow.end(), units_[base].overflow.begin(), units_[base].overflow.end());
-      }
-    }
-    if (!overflow.empty()) grow_history(overflow);
-  }
+  const std::uint64_t contacts = finish_evaluation();
 
   StepSample result;
-  std::uint64_t contacts = 0;
-  for (const UnitScratch& u : units_) contacts += u.contacts;
-  counters_.contact_updates += contacts;
   if constexpr (Sample) {
     reset_sample(result, setup_.profile_bins);
     for (const UnitScratch& u : units_) result.contact_virial += u.sample.contact_virial;
@@ -669,6 +741,31 @@ StepSample ColouredCellKernel::step_with() {
   }
   result.contacts = contacts;
   return result;
+}
+
+// The contact pass of a step at the current positions: forces zeroed (as
+// kick_drift leaves them), the same colours, units and pair order.
+template <ContactModel Model>
+void ColouredCellKernel::forces_with() {
+  renumber_stamps_if_needed();
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  std::fill(fz_.begin(), fz_.end(), 0.0);
+  const double offset = setup_.box.offset(step_, setup_.dt);
+#pragma omp parallel num_threads(setup_.threads)
+  {
+    const int thread = omp_get_thread_num();
+    evaluate_colours<Model, false>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
+  }
+  finish_evaluation();
+}
+
+void ColouredCellKernel::evaluate_forces() {
+  if (setup_.model == ContactModel::series) {
+    forces_with<ContactModel::series>();
+  } else {
+    forces_with<ContactModel::parallel>();
+  }
 }
 
 StepSample ColouredCellKernel::step(bool sample) {
