@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/kernels/law_dispatch.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
@@ -283,7 +284,7 @@ double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double of
   return max_squared;
 }
 
-template <ContactModel Model, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sample>
 std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
   const auto update = [&] {
     if constexpr (Model == ContactModel::series) {
@@ -341,7 +342,10 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       c.in_contact = e.in_contact;
       e.in_contact = 0;
       kept_slots[kept] = slot;
-      kept += c.r_squared < r0_squared_bound ? 1u : 0u;
+      // With corrected events a pair in contact last step is kept: it may have
+      // been released. Bitwise |: a short-circuit would be a branch.
+      const unsigned in_reach = c.r_squared < r0_squared_bound ? 1u : 0u;
+      kept += in_reach | (Events == ContactEvents::corrected ? c.in_contact : 0u);
     }
 
     // Pass 2, the kept pairs: contact law and history. Independent iterations,
@@ -353,9 +357,12 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       c.row = entry_row[entries_begin + slot];
       c.partner = e.partner;
       const double r = std::sqrt(c.r_squared);
-      if (r >= r0) {  // rare: r^2 within rounding of r0^2
+      const bool was_in_contact = c.in_contact != 0;
+      if (r >= r0 && (Events != ContactEvents::corrected || !was_in_contact)) {  // r^2 within rounding of r0^2
+        c.force = 0.0;
         c.force_over_distance = 0.0;
         c.in_contact = 0;
+        if constexpr (Sample) c.r_squared = r;
         continue;
       }
       const Vec3 dv = image_relative_velocity(box, particles[c.row].velocity, particles[c.partner].velocity, c.image_z);
@@ -365,14 +372,30 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       relative_velocity.y() = dv.y();
       relative_velocity.z() = dv.z();
       const double approach = approach_increment(c.separation, r, relative_velocity, dt);
-      const bool new_contact = c.in_contact == 0;
-      const double f = update(new_contact ? 0.0 : e.force, approach, r0 - r, new_contact);
+      if constexpr (Sample) c.r_squared = r;
+      if constexpr (Model == ContactModel::series && Events == ContactEvents::corrected) {
+        if (r >= r0) {  // released during this step
+          c.force = update.release_correction(e.force, approach, r, r0);
+          c.force_over_distance = c.force / r;
+          c.in_contact = 0;
+          continue;
+        }
+      }
+      const bool new_contact = !was_in_contact;
+      double f;
+      if constexpr (Model == ContactModel::series) {
+        f = update.template advance<Events>(new_contact ? 0.0 : e.force, approach, r0 - r, new_contact);
+      } else {
+        f = update(0.0, approach, r0 - r, new_contact);
+      }
       e.force = f;
       e.in_contact = 1;
       c.force = f;
-      c.force_over_distance = f / r;
+      if constexpr (Model == ContactModel::series && Events == ContactEvents::corrected) {
+        if (new_contact) c.force += update.start_correction(approach, r0 - r);
+      }
+      c.force_over_distance = c.force / r;
       c.in_contact = 1;
-      if constexpr (Sample) c.r_squared = r;
     }
 
     // Pass 3, net forces in the fixed order: entries from the last down, so a
@@ -395,7 +418,8 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
         deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, pair_force});
       }
       if constexpr (Sample) {
-        if (c.in_contact) add_contact_sample(block_samples_[c.row / kBlock], c.separation, c.r_squared, c.force);
+        // Pairs out of contact add nothing, except a release correction.
+        if (c.force != 0.0) add_contact_sample(block_samples_[c.row / kBlock], c.separation, c.r_squared, c.force);
       }
     }
     sweep_end = sweep_begin;
@@ -422,7 +446,7 @@ void AosKernel::sample_particles(int thread) {
   }
 }
 
-template <ContactModel Model, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sample>
 StepSample AosKernel::step_with() {
   const std::size_t n = particles_.size();
   const std::uint64_t next_step = step_ + 1;
@@ -436,7 +460,7 @@ StepSample AosKernel::step_with() {
     if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
       rebuild_serially(offset, current_contacts(false), next_step);
     }
-    contacts = evaluate_range<Model, Sample>(0, offset);
+    contacts = evaluate_range<Model, Events, Sample>(0, offset);
     if constexpr (Sample) sample_particles(0);
   } else {
     std::vector<ContactRecord> history;
@@ -459,7 +483,7 @@ StepSample AosKernel::step_with() {
 #pragma omp single
         finish_rebuild(next_step);
       }
-      thread_contacts_[thread] = evaluate_range<Model, Sample>(thread, offset);
+      thread_contacts_[thread] = evaluate_range<Model, Events, Sample>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
       // A thread's own particles are final once its deferred forces are in.
@@ -490,17 +514,17 @@ StepSample AosKernel::step_with() {
 
 // The pair loop and the deferred forces of step_with, at the current offset:
 // the same sums in the same order, so the net forces equal a step's bitwise.
-template <ContactModel Model>
+template <ContactModel Model, ContactEvents Events>
 void AosKernel::forces_with() {
   const double offset = setup_.box.offset(step_, setup_.dt);
   std::uint64_t contacts = 0;
   if (setup_.threads == 1) {
-    contacts = evaluate_range<Model, false>(0, offset);
+    contacts = evaluate_range<Model, Events, false>(0, offset);
   } else {
 #pragma omp parallel num_threads(setup_.threads)
     {
       const int thread = omp_get_thread_num();
-      thread_contacts_[thread] = evaluate_range<Model, false>(thread, offset);
+      thread_contacts_[thread] = evaluate_range<Model, Events, false>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
     }
@@ -510,18 +534,13 @@ void AosKernel::forces_with() {
 }
 
 void AosKernel::evaluate_forces() {
-  if (setup_.model == ContactModel::series) {
-    forces_with<ContactModel::series>();
-  } else {
-    forces_with<ContactModel::parallel>();
-  }
+  with_contact_law(setup_, [&]<ContactModel Model, ContactEvents Events>() { forces_with<Model, Events>(); });
 }
 
 StepSample AosKernel::step(bool sample) {
-  if (setup_.model == ContactModel::series) {
-    return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();
-  }
-  return sample ? step_with<ContactModel::parallel, true>() : step_with<ContactModel::parallel, false>();
+  return with_contact_law(setup_, [&]<ContactModel Model, ContactEvents Events>() {
+    return sample ? step_with<Model, Events, true>() : step_with<Model, Events, false>();
+  });
 }
 
 }  // namespace shearbench

@@ -52,6 +52,7 @@ class AosKernel {
       "array-of-structs, cell-built Verlet half list with skin, history in the list entries, "
       "OpenMP with deferred cross-range forces (bitwise identical for 1 and 2 threads)";
   static constexpr int max_threads = 2;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
@@ -112,12 +113,12 @@ class AosKernel {
   static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
 
-  template <ContactModel Model, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   StepSample step_with();
-  template <ContactModel Model>
+  template <ContactModel Model, ContactEvents Events>
   void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
-  template <ContactModel Model, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sample>
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);

@@ -15,7 +15,10 @@
 #include <omp.h>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
+
+#include <shearbench/kernels/law_dispatch.hpp>
 
 #include "soa/soa_system.hpp"
 
@@ -39,22 +42,9 @@ class SoaEngine : public SoaSystem {
   }
 
  private:
-  // The run-time model and contact events as template arguments, once per
-  // step. The parallel law has no events to choose (check_contact_scheme).
   template <class F>
   decltype(auto) with_law(F&& f) {
-    if (setup_.model == ContactModel::parallel) {
-      return f.template operator()<ContactModel::parallel, ContactEvents::touch>();
-    }
-    switch (setup_.scheme.events) {
-      case ContactEvents::step:
-        return f.template operator()<ContactModel::series, ContactEvents::step>();
-      case ContactEvents::corrected:
-        return f.template operator()<ContactModel::series, ContactEvents::corrected>();
-      case ContactEvents::touch:
-        break;
-    }
-    return f.template operator()<ContactModel::series, ContactEvents::touch>();
+    return with_contact_law(setup_, std::forward<F>(f));
   }
 
   template <ContactModel Model, ContactEvents Events, bool Sample>

@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""The speed-versus-accuracy trade of the contact schemes (issue 4).
+
+Usage: scripts/accuracy_report.py results/
+
+Joins results/accuracy_by_step.csv (`shearbench accuracy`: worst relative e
+error over T_n/T_r in [0, 0.5] and random touch phases, per scheme, precision
+and dt) with results/scheme_costs.json (`shearbench_bench --schemes`: full-step
+particle-steps/s of every kernel and scheme it implements, N = 10976,
+phi = 0.6, one thread, dt = T_n/50). Writes results/accuracy_pareto.csv (every
+choice with its cost and whether it is on its kernel's Pareto front),
+results/accuracy.md (tables) and prints the cheapest choice per kernel for e
+errors of 1e-2, 1e-3 and 1e-4.
+
+Cost of a choice = time to advance one particle by one T_n = (seconds per
+particle-step) / (dt / T_n). The cost per step is measured at dt = T_n/50 and
+taken as independent of dt (the contact work per step does not depend on it;
+list rebuilds per step scale with dt, a few percent of a step here).
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_report import atomic_write, medians  # noqa: E402
+
+TARGETS = (1e-2, 1e-3, 1e-4)
+PLAIN = "exp-touch"
+GOAL_SCHEME = "exp-event"
+GOAL_DT = 0.02
+FIT_LARGEST_DT = 0.05
+
+
+def slope(points):
+    """Least-squares slope of log error against log dt."""
+    xs = [math.log(dt) for dt, e in points]
+    ys = [math.log(e) for dt, e in points]
+    n = len(xs)
+    sx, sy = sum(xs), sum(ys)
+    sxx = sum(x * x for x in xs)
+    sxy = sum(x * y for x, y in zip(xs, ys))
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx)
+
+
+def read_errors(path):
+    errors = {}  # (scheme, precision) -> {dt: worst e error}
+    with open(path) as f:
+        header = f.readline()
+        assert header.startswith("scheme,precision,dt,"), header
+        for row in csv.reader(f):
+            scheme, precision, dt, worst = row[0], row[1], float(row[2]), float(row[3])
+            errors.setdefault((scheme, precision), {})[dt] = worst
+    return errors
+
+
+def read_costs(path):
+    with open(path) as f:
+        data = json.load(f)
+    costs = {}  # (kernel, scheme) -> particle-steps/s
+    for name, b in medians(data).items():
+        _, kernel, scheme = name.split("/")[:3]
+        costs[(kernel, scheme)] = b["particle_steps_per_s"]
+    return data, costs
+
+
+def precision_of(kernel):
+    return "float" if kernel.endswith("-float") else "double"
+
+
+def main(out_dir):
+    errors = read_errors(os.path.join(out_dir, "accuracy_by_step.csv"))
+    data, costs = read_costs(os.path.join(out_dir, "scheme_costs.json"))
+    kernels = []
+    for kernel, _ in costs:
+        if kernel not in kernels:
+            kernels.append(kernel)
+
+    choices = []  # (kernel, scheme, precision, dt, error, cost)
+    for (kernel, scheme), rate in costs.items():
+        precision = precision_of(kernel)
+        for dt, error in sorted(errors.get((scheme, precision), {}).items()):
+            cost = 1e9 / rate / dt  # ns per particle per T_n
+            choices.append([kernel, scheme, precision, dt, error, cost, False])
+    for kernel in kernels:
+        own = sorted((c for c in choices if c[0] == kernel), key=lambda c: (c[5], c[4]))
+        best = math.inf
+        for c in own:  # cheapest first: on the front when more accurate than everything cheaper
+            if c[4] < best:
+                c[6] = True
+                best = c[4]
+
+    lines = ["kernel,scheme,precision,dt,restitution_error_worst,cost_ns_per_particle_per_Tn,pareto"]
+    for c in sorted(choices, key=lambda c: (c[0], c[5])):
+        lines.append(f"{c[0]},{c[1]},{c[2]},{c[3]},{c[4]:.6e},{c[5]:.6g},{int(c[6])}")
+    atomic_write(os.path.join(out_dir, "accuracy_pareto.csv"), "\n".join(lines) + "\n")
+
+    md = [
+        "# Speed against accuracy of the contact schemes",
+        "",
+        "Made by `scripts/accuracy_report.py results` from `accuracy_by_step.csv` (`shearbench accuracy --out "
+        "results`) and `scheme_costs.json` (`shearbench_bench --schemes`, git "
+        f"{data['context'].get('git_revision')}, medians, N = 10976, phi = 0.6, 1 thread, dt = T_n/50). "
+        "Error: the worst relative error of e over T_n/T_r in [0, 0.5] and 32 random touch phases. Cost: ns to "
+        "advance one particle by one T_n (seconds per particle-step over dt/T_n; the cost of a step measured at "
+        "dt = T_n/50). The machine is shared: cost ratios are of medians measured in one run.",
+        "",
+        "## Observed order of the worst e error (dt <= 0.05 T_n)",
+        "",
+        "| scheme | double: e error at T_n/50 | double: order | float: e error at T_n/50 | float: order |",
+        "|---|---|---|---|---|",
+    ]
+    for scheme in sorted({s for s, _ in errors}):
+        cells = []
+        for precision in ("double", "float"):
+            row = errors.get((scheme, precision), {})
+            fit = [(dt, e) for dt, e in row.items() if dt <= FIT_LARGEST_DT and e > 0]
+            at = row.get(GOAL_DT)
+            cells += [f"{at:.2e}" if at is not None else "-", f"{slope(fit):.2f}" if len(fit) >= 3 else "-"]
+        md.append(f"| {scheme} | " + " | ".join(cells) + " |")
+    md += [
+        "",
+        "Float's e error stops falling near 1e-4 and grows as dt shrinks (round-off of the float force history "
+        "accumulates over more steps), so its fitted order describes that floor, not the scheme.",
+        "",
+        "## Cost of each scheme on each kernel (particle-steps/s, relative to the plain exp-touch)",
+        "",
+        "| kernel | " + " | ".join(s for s in sorted({s for _, s in costs})) + " |",
+        "|---|" + "---|" * len({s for _, s in costs}),
+    ]
+    for kernel in kernels:
+        cells = []
+        plain = costs.get((kernel, PLAIN))
+        for scheme in sorted({s for _, s in costs}):
+            rate = costs.get((kernel, scheme))
+            cells.append("-" if rate is None else f"{rate:.3g} ({plain / rate:.2f}x)" if plain else f"{rate:.3g}")
+        md.append(f"| {kernel} | " + " | ".join(cells) + " |")
+    md += ["", "(x) is the cost relative to exp-touch on the same kernel: time per step of the scheme over plain's.", ""]
+
+    summary = []
+    md += ["## Cheapest choice per kernel for a target e error", "",
+           "| kernel | " + " | ".join(f"e error <= {t:g}" for t in TARGETS) + " |",
+           "|---|" + "---|" * len(TARGETS)]
+    for kernel in kernels:
+        cells = []
+        for target in TARGETS:
+            ok = [c for c in choices if c[0] == kernel and c[4] <= target]
+            if not ok:
+                cells.append("none on the grid")
+                continue
+            c = min(ok, key=lambda c: c[5])
+            cells.append(f"{c[1]}, dt = T_n/{1 / c[3]:.0f}: {c[5]:.3g} ns (error {c[4]:.1e})")
+        md.append(f"| {kernel} | " + " | ".join(cells) + " |")
+        summary.append(f"  {kernel:<15} " + "; ".join(f"<= {t:g}: {cell}" for t, cell in zip(TARGETS, cells)))
+
+    goal = errors.get((GOAL_SCHEME, "double"), {})
+    goal_fit = [(dt, e) for dt, e in goal.items() if dt <= FIT_LARGEST_DT]
+    goal_line = (f"goal ({GOAL_SCHEME}, double): worst e error at dt = T_n/50 = {goal.get(GOAL_DT, math.nan):.2e} "
+                 f"(target <= 1e-3), observed order {slope(goal_fit):.2f} (target 2), cost "
+                 + ", ".join(f"{k} {costs[(k, PLAIN)] / costs[(k, GOAL_SCHEME)]:.2f}x"
+                             for k in kernels if (k, GOAL_SCHEME) in costs and (k, PLAIN) in costs)
+                 + " the plain scheme's (target <= 1.2x)")
+    md += ["", "## The goal", "", goal_line, ""]
+    atomic_write(os.path.join(out_dir, "accuracy.md"), "\n".join(md))
+    print("speed against accuracy (results/accuracy.md): cheapest choice for a worst-case e error of")
+    print("\n".join(summary))
+    print(goal_line)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
