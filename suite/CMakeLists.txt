@@ -2,6 +2,7 @@ add_library(shearbench_suite
   src/atomic_file.cpp
   src/checkpoint_format.cpp
   src/accuracy_study.cpp
+  src/shear_accuracy.cpp
   src/collision.cpp
   src/convergence.cpp
   src/lammps_export.cpp

@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 
 #include <shearbench/suite/accuracy_study.hpp>
+#include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/shear_accuracy.hpp>
 #include <shearbench/suite/atomic_file.hpp>
 #include <shearbench/suite/convergence.hpp>
 #include <shearbench/suite/validate.hpp>
@@ -43,6 +45,44 @@ double fitted_order(const std::vector<std::pair<double, double>>& dt_error, cons
 
 std::string format_order(double order) { return std::isnan(order) ? "nan" : fmt::format("{:.3f}", order); }
 
+// The shear-box half: every scheme and step against the reference run.
+void write_shear_accuracy(const ShearAccuracyStudy& study, const std::filesystem::path& dir) {
+  const std::vector<ShearAccuracyPoint> points = run_shear_accuracy(study);
+  const ShearAccuracyPoint& ref = points.front();
+  auto relative = [](const MeanWithError& a, const MeanWithError& b) { return a.mean / b.mean - 1.0; };
+  // Standard error of a.mean / b.mean - 1 from the two independent errors.
+  auto relative_error = [](const MeanWithError& a, const MeanWithError& b) {
+    return std::fabs(a.mean / b.mean) *
+           std::hypot(a.standard_error / a.mean, b.standard_error / b.mean);
+  };
+  std::string table = fmt::format(
+      "# N = {}, phi = {}, T_n/T_r = {}, shear rate {} / T_n, strain {} (first {} left out), kernel {}; reference "
+      "{} at dt = {}\n"
+      "scheme,dt,reference,shear_stress,shear_stress_se,pressure,pressure_se,shear_stress_difference,"
+      "shear_stress_difference_se,pressure_difference,pressure_difference_se,wall_seconds\n",
+      study.scene.particles, study.scene.volume_fraction, study.scene.law.stiffness / study.scene.law.dashpot,
+      study.scene.shear_rate, study.strain, study.warmup_strain, study.scene.kernel, to_string(study.reference_scheme),
+      study.reference_dt);
+  std::string summary;
+  for (const ShearAccuracyPoint& p : points) {
+    const double ds = relative(p.shear_stress, ref.shear_stress), dp = relative(p.pressure, ref.pressure);
+    const double ds_se = p.reference ? 0.0 : relative_error(p.shear_stress, ref.shear_stress);
+    const double dp_se = p.reference ? 0.0 : relative_error(p.pressure, ref.pressure);
+    table += fmt::format("{},{},{},{:.8e},{:.3e},{:.8e},{:.3e},{:.4e},{:.3e},{:.4e},{:.3e},{:.2f}\n", p.scheme, p.dt,
+                         p.reference ? 1 : 0, p.shear_stress.mean, p.shear_stress.standard_error, p.pressure.mean,
+                         p.pressure.standard_error, ds, ds_se, dp, dp_se, p.wall_seconds);
+    summary += p.reference ? fmt::format("  reference {:<11} dt = T_n/{:<4.0f} sigma_xz = {:.5e} +- {:.1e}, p = {:.5e} "
+                                         "+- {:.1e}\n",
+                                         p.scheme, 1.0 / p.dt, p.shear_stress.mean, p.shear_stress.standard_error,
+                                         p.pressure.mean, p.pressure.standard_error)
+                           : fmt::format("  {:<11} dt = T_n/{:<4.0f} sigma_xz {:+.2f}% +- {:.2f}%, p {:+.2f}% +- {:.2f}%\n",
+                                         p.scheme, 1.0 / p.dt, 100 * ds, 100 * ds_se, 100 * dp, 100 * dp_se);
+  }
+  write_file_atomically(dir / "accuracy_shear.csv", table);
+  fmt::print("sheared box, mean stresses against the reference (relative difference +- its standard error):\n{}",
+             summary);
+}
+
 }  // namespace
 
 void add_accuracy_command(CLI::App& app) {
@@ -50,6 +90,9 @@ void add_accuracy_command(CLI::App& app) {
     std::string out = "results";
     AccuracyGrid grid;
     double goal_ratio = 0.5;  // the goal's range is T_n/T_r in [0, goal_ratio]
+    bool shear = false;
+    ShearAccuracyStudy shear_study;
+    double shear_ratio = 0.3;
   };
   auto options = std::make_shared<Options>();
   auto* command = app.add_subcommand(
@@ -61,7 +104,34 @@ void add_accuracy_command(CLI::App& app) {
   command->add_option("--seed", options->grid.seed, "Seed of the phases")->capture_default_str();
   command->add_option("--ratios", options->grid.ratios, "T_n/T_r values, each in [0, 0.54]");
   command->add_option("--steps", options->grid.steps, "dt/T_n values, each in (0, 0.1]");
+  command->add_flag("--shear", options->shear,
+                    "Instead: the sheared box's mean stresses for each scheme and step against a reference run "
+                    "(accuracy_shear.csv)");
+  ShearScene& scene = options->shear_study.scene;
+  scene.particles = 864;
+  scene.volume_fraction = 0.5;
+  scene.shear_rate = 0.02;
+  scene.kernel = "soa";
+  command->add_option("--n", scene.particles, "--shear: number of particles")->capture_default_str();
+  command->add_option("--phi", scene.volume_fraction, "--shear: volume fraction")->capture_default_str();
+  command->add_option("--ratio", options->shear_ratio, "--shear: T_n/T_r")->capture_default_str();
+  command->add_option("--shear-rate", scene.shear_rate, "--shear: shear rate gamma T_n")->capture_default_str();
+  command->add_option("--strain", options->shear_study.strain, "--shear: strain of each run")->capture_default_str();
+  command->add_option("--kernel", scene.kernel, "--shear: contact kernel")->capture_default_str();
+  command->add_option("--threads", scene.threads, "--shear: OpenMP threads")->capture_default_str();
+  command->add_option("--schemes", options->shear_study.schemes, "--shear: schemes compared with the reference");
+  command->add_option("--shear-steps", options->shear_study.steps, "--shear: dt/T_n values compared");
   command->callback([options] {
+    if (options->shear) {
+      ShearAccuracyStudy study = options->shear_study;
+      require_range("ratio T_n/T_r", options->shear_ratio, 0.0, 1e6);
+      study.scene.law.dashpot = dashpot_for_ratio(options->shear_ratio);
+      require_range("strain", study.strain, study.warmup_strain, 1e6, /*lower_open=*/true);
+      const std::filesystem::path dir = options->out;
+      std::filesystem::create_directories(dir);
+      write_shear_accuracy(study, dir);
+      return;
+    }
     for (const double r : options->grid.ratios) require_range("ratio T_n/T_r", r, 0.0, 0.54);
     for (const double dt : options->grid.steps) require_range("time step dt", dt, 0.0, 0.1, /*lower_open=*/true);
     require_range("phases", options->grid.phases, 1.0, 100000.0);
