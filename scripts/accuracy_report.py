@@ -161,6 +161,29 @@ def main(out_dir):
                  + ", ".join(f"{k} {costs[(k, PLAIN)] / costs[(k, GOAL_SCHEME)]:.2f}x"
                              for k in kernels if (k, GOAL_SCHEME) in costs and (k, PLAIN) in costs)
                  + " the plain scheme's (target <= 1.2x)")
+    shear_path = os.path.join(out_dir, "accuracy_shear.csv")
+    if os.path.exists(shear_path):
+        with open(shear_path) as f:
+            scene = f.readline().lstrip("# ").strip()
+            rows = list(csv.DictReader(f))
+        md += ["", "## Sheared box: mean stresses against the reference run", "",
+               f"`shearbench accuracy --shear` ({scene}). Relative difference from the reference +- its standard "
+               "error (block means of each run, combined); a difference is resolved only where it exceeds about "
+               "twice that.", "",
+               "| scheme | dt | sigma_xz | p | wall s |", "|---|---|---|---|---|"]
+        for r in rows:
+            dt = float(r["dt"])
+            if r["reference"] == "1":
+                md.append(f"| {r['scheme']} (reference) | T_n/{1 / dt:.0f} | {float(r['shear_stress']):.4e} +- "
+                          f"{float(r['shear_stress_se']):.1e} | {float(r['pressure']):.4e} +- "
+                          f"{float(r['pressure_se']):.1e} | {float(r['wall_seconds']):.0f} |")
+                continue
+            cells = []
+            for key in ("shear_stress", "pressure"):
+                d, se = float(r[key + "_difference"]), float(r[key + "_difference_se"])
+                flag = " **resolved**" if abs(d) > 2 * se else ""
+                cells.append(f"{100 * d:+.2f}% +- {100 * se:.2f}%{flag}")
+            md.append(f"| {r['scheme']} | T_n/{1 / dt:.0f} | {cells[0]} | {cells[1]} | {float(r['wall_seconds']):.0f} |")
     md += ["", "## The goal", "", goal_line, ""]
     atomic_write(os.path.join(out_dir, "accuracy.md"), "\n".join(md))
     print("speed against accuracy (results/accuracy.md): cheapest choice for a worst-case e error of")

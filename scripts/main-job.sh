@@ -36,4 +36,15 @@ if [ -x build/release/suite/lammps/shearbench-lammps ]; then
     --out results/lammps_comparison_108000.json
   python3 scripts/lammps_report.py results/lammps_comparison.json results/lammps_comparison_108000.json results
 fi
+# Speed against accuracy (issue 4): binary-collision errors of every contact
+# scheme and precision against dt, T_n/T_r and touch phase; the sheared box's
+# mean stresses against a converged reference; the cost of each scheme on each
+# kernel; then the Pareto table and plots, and the summary printed last.
+"$shearbench" accuracy --out results
+"$shearbench" accuracy --shear --out results --n 4000 --threads 2
+build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
+mv results/scheme_costs.json.tmp results/scheme_costs.json
+python3 scripts/accuracy_report.py results
+gnuplot -e "dir='results'" scripts/plot/accuracy.gp
 echo "main job: results/ holds the files listed in results/README.md"

@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -113,7 +114,18 @@ TEST(CommandLine, CollideRejectsBadValues) {
                               BadInput{"collide --ratio x", "x"}, BadInput{"collide", "--ratio"},
                               BadInput{"collide --ratio 0.3 --kernel nope", "nope"},
                               BadInput{"collide --ratio 0.3 --phase 1", "phase = 1"},
-                              BadInput{"collide --ratio 0 --model parallel", "ratio T_n/T_r = 0"}}) {
+                              BadInput{"collide --ratio 0 --model parallel", "ratio T_n/T_r = 0"},
+                              BadInput{"collide --ratio 0.3 --scheme rk4", "rk4"},
+                              BadInput{"collide --ratio 200 --dt 0.02 --scheme euler-touch", "dt <= 2 T_r = 0.01"},
+                              BadInput{"collide --ratio 2 --model parallel --scheme exp-event",
+                                       "applies to the series model only"},
+                              BadInput{"collide --ratio 0.3 --precision float",
+                                       "precision = float is not available for kernel 'oracle': the kernels in float "
+                                       "are simd-float"},
+                              BadInput{"collide --ratio 0.3 --kernel cells-coloured --scheme exp-event",
+                                       "is not implemented by kernel 'cells-coloured'"},
+                              BadInput{"accuracy --ratios 0.6", "ratio T_n/T_r = 0.6"},
+                              BadInput{"accuracy --steps 0.2", "dt = 0.2"}}) {
     const Outcome outcome = run(bad.arguments);
     EXPECT_NE(outcome.status, 0) << bad.arguments;
     EXPECT_NE(outcome.output.find(bad.expected), std::string::npos) << bad.arguments << "\n" << outcome.output;
@@ -130,6 +142,32 @@ TEST(CommandLine, CollideJsonHasAnalyticAndSimulatedValues) {
   EXPECT_NEAR(json["simulated"]["restitution"].get<double>(), json["analytic"]["restitution"].get<double>(), 1e-2);
   EXPECT_EQ(json["parameters"]["ratio"], 0.3);
   EXPECT_EQ(json["parameters"]["model"], "series");
+}
+
+// Every scheme is selectable by name and listed in --help; the corrected
+// events and float precision change the result as the study says.
+TEST(CommandLine, CollideTakesSchemeAndPrecision) {
+  const Outcome help = run("collide --help");
+  ASSERT_EQ(help.status, 0) << help.output;
+  for (const NamedScheme& s : kContactSchemes) EXPECT_NE(help.output.find(std::string(s.name)), std::string::npos);
+  const Outcome plain = run("collide --ratio 0.5 --dt 0.02 --phase 0.3 --json");
+  const Outcome corrected = run("collide --ratio 0.5 --dt 0.02 --phase 0.3 --scheme exp-event --json");
+  const Outcome single = run("collide --ratio 0.5 --dt 0.02 --phase 0.3 --scheme exp-event --kernel simd "
+                             "--precision float --json");
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  ASSERT_EQ(corrected.status, 0) << corrected.output;
+  ASSERT_EQ(single.status, 0) << single.output;
+  const auto p = nlohmann::json::parse(plain.output), c = nlohmann::json::parse(corrected.output),
+             f = nlohmann::json::parse(single.output);
+  const double e = p["analytic"]["restitution"];
+  EXPECT_GT(std::fabs(p["simulated"]["restitution"].get<double>() / e - 1.0), 1e-2);
+  EXPECT_LT(std::fabs(c["simulated"]["restitution"].get<double>() / e - 1.0), 1e-3);
+  EXPECT_EQ(c["parameters"]["scheme"], "exp-event");
+  EXPECT_EQ(f["parameters"]["kernel"], "simd-float");
+  EXPECT_EQ(f["parameters"]["precision"], "float");
+  const double e_float = f["simulated"]["restitution"], e_double = c["simulated"]["restitution"];
+  EXPECT_NE(e_float, e_double);
+  EXPECT_NEAR(e_float, e_double, 1e-3 * e);
 }
 
 TEST(CommandLine, CollideJsonReportsStickingAsNull) {
