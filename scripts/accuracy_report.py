@@ -92,7 +92,8 @@ def main(out_dir):
                 best = c[4]
 
     lines = ["kernel,scheme,precision,dt,restitution_error_worst,cost_ns_per_particle_per_Tn,pareto"]
-    for c in sorted(choices, key=lambda c: (c[0], c[5])):
+    # Each kernel's front first, cheapest first, so a plot can draw it as one line.
+    for c in sorted(choices, key=lambda c: (c[0], not c[6], c[5])):
         lines.append(f"{c[0]},{c[1]},{c[2]},{c[3]},{c[4]:.6e},{c[5]:.6g},{int(c[6])}")
     atomic_write(os.path.join(out_dir, "accuracy_pareto.csv"), "\n".join(lines) + "\n")
 
