@@ -65,16 +65,7 @@ std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& se
                                 std::string(name) + "': it must be between 1 and " +
                                 std::to_string(info.max_threads));
   }
-  if (!implements(info, setup.scheme)) {
-    std::string names;
-    for (const NamedScheme& s : kContactSchemes) {
-      if (!implements(info, s.scheme)) continue;
-      if (!names.empty()) names += ", ";
-      names += s.name;
-    }
-    throw std::invalid_argument("scheme = '" + std::string(to_string(setup.scheme)) + "' is not implemented by kernel '" +
-                                std::string(name) + "': it takes " + names);
-  }
+  require_implemented(info, setup.scheme);
   check_contact_scheme(setup.model, setup.law, setup.dt, setup.scheme, setup.allow_unstable_scheme);
   return info.make(setup);
 }
@@ -101,6 +92,18 @@ std::string kernel_at_precision(std::string_view kernel, std::string_view precis
   }
   throw std::invalid_argument("precision = " + std::string(precision) + " is not available for kernel '" +
                               std::string(kernel) + "': the kernels in " + std::string(precision) + " are " + with);
+}
+
+void require_implemented(const KernelInfo& info, const ContactScheme& scheme) {
+  if (implements(info, scheme)) return;
+  std::string names;
+  for (const NamedScheme& s : kContactSchemes) {
+    if (!implements(info, s.scheme)) continue;
+    if (!names.empty()) names += ", ";
+    names += s.name;
+  }
+  throw std::invalid_argument("scheme = '" + std::string(to_string(scheme)) + "' is not implemented by kernel '" +
+                              std::string(info.name) + "': it takes " + names);
 }
 
 bool implements(const KernelInfo& info, const ContactScheme& scheme) noexcept {

@@ -76,10 +76,7 @@ void validate(const ShearScene& scene) {
     throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
                                             scene.threads, scene.kernel, kernel.max_threads));
   }
-  if (!implements(kernel, scene.scheme)) {
-    throw std::invalid_argument(fmt::format("scheme = '{}' is not implemented by kernel '{}'", to_string(scene.scheme),
-                                            scene.kernel));
-  }
+  require_implemented(kernel, scene.scheme);
   // Explicit Euler's own limit dt <= 2 T_r is the Euler case of the bound below.
   check_contact_scheme(scene.model, scene.law, scene.dt, scene.scheme, /*allow_unstable=*/!scene.stability_check);
   if (scene.stability_check) require_stable_time_step(scene);

@@ -31,6 +31,8 @@ struct KernelInfo {
 [[nodiscard]] std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& setup);
 
 [[nodiscard]] bool implements(const KernelInfo& info, const ContactScheme& scheme) noexcept;
+// Throws std::invalid_argument naming the scheme, the kernel and the schemes it takes.
+void require_implemented(const KernelInfo& info, const ContactScheme& scheme);
 
 // The registered kernel that runs `kernel`'s layout at `precision` ("double" or
 // "float"): the kernel itself, or its float twin (simd -> simd-float). Throws
