@@ -41,7 +41,7 @@ fi
 # mean stresses against a converged reference; the cost of each scheme on each
 # kernel; then the Pareto table and plots, and the summary printed last.
 "$shearbench" accuracy --out results
-"$shearbench" accuracy --shear --out results --n 4000 --threads 2
+"$shearbench" accuracy --shear --out results --n 2000 --strain 40
 build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
 mv results/scheme_costs.json.tmp results/scheme_costs.json
