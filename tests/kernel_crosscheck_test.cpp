@@ -62,16 +62,18 @@ std::string case_name(const ::testing::TestParamInfo<KernelCase>& info) {
   return name;
 }
 
-// A sheared scene packed for bare spheres (r0 = 2) but run with coated ones
-// (r0 = 2 + 2h): every pair closer than the coated contact distance starts
-// pre-compressed, in contact.
-ShearScene scene_for(std::size_t particles, double phi, ContactModel model) {
+constexpr double kShearRate = 0.02;  // gamma T_n of the sheared cases
+
+// A sheared scene (or, with shear_rate = 0, a plain periodic one) packed for
+// bare spheres (r0 = 2) but run with coated ones (r0 = 2 + 2h): every pair
+// closer than the coated contact distance starts pre-compressed, in contact.
+ShearScene scene_for(std::size_t particles, double phi, ContactModel model, double shear_rate) {
   ShearScene scene;
   scene.particles = particles;
   scene.volume_fraction = phi;
   scene.model = model;
   scene.law = {1.0, 1.0 / 0.3, 2.0};
-  scene.shear_rate = 0.02;
+  scene.shear_rate = shear_rate;
   scene.dt = 0.02;
   scene.packing_sweeps = 30;
   scene.seed = 7;
@@ -88,8 +90,8 @@ struct Prepared {
 // Lees-Edwards offset is a fraction of L), coated contact distance, and some
 // oracle steps so that contacts carry a history.
 Prepared prepare(std::size_t particles, double phi, ContactModel model, int oracle_steps, double coated_r0 = 2.06,
-                 std::uint64_t seed = 11) {
-  ShearScene scene = scene_for(particles, phi, model);
+                 std::uint64_t seed = 11, double shear_rate = kShearRate) {
+  ShearScene scene = scene_for(particles, phi, model, shear_rate);
   SystemState state = initial_shear_state(scene);
   KernelSetup setup = scene.kernel_setup();
   setup.law.contact_distance = coated_r0;
@@ -367,6 +369,52 @@ TEST_P(KernelCrosscheck, ShortShearedTrajectoryFollowsTheOracle) {
   }
 }
 
+// Without shear every kernel must take the plain periodic minimum image and
+// relative velocity (soa and simd are instantiated without any Lees-Edwards
+// work then: soa_engine.hpp). The offset the step count would give under shear
+// is large here (step 123457), so a kernel that applied it anyway would find
+// other pairs across the z boundary; contacts across it are checked to exist.
+TEST_P(KernelCrosscheck, UnshearedBoxFollowsTheOracle) {
+  for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
+    SCOPED_TRACE(std::string(to_string(model)));
+    const Prepared p = prepare(500, 0.55, model, 25, 2.06, 11, 0.0);
+    ASSERT_EQ(p.setup.box.shear_rate, 0.0);
+    ASSERT_GT(p.state.contacts.size(), 0u) << "the prepared state must have contacts with history";
+    const double side = p.setup.box.side;
+    auto across_z = [&](const SystemState& s) {
+      std::size_t n = 0;
+      for (const ContactRecord& c : s.contacts) n += std::fabs(s.position[c.j].z() - s.position[c.i].z()) > side / 2;
+      return n;
+    };
+    EXPECT_GT(across_z(p.state), 0u) << "no contact across the z boundary to test the image on";
+
+    // Force-only evaluation (its own instantiation), twice.
+    auto oracle = make_kernel("oracle", p.setup);
+    auto kernel = make(p.setup);
+    oracle->load(p.state);
+    kernel->load(p.state);
+    for (int pass = 0; pass < 2; ++pass) {
+      oracle->evaluate_forces();
+      kernel->evaluate_forces();
+    }
+    SystemState o, k;
+    oracle->save(o);
+    kernel->save(k);
+    const ContactComparison cc = compare_contacts(o, k, tolerance());
+    EXPECT_TRUE(cc.same_pairs) << cc.first_mismatch << " (" << cc.oracle_contacts << " vs " << cc.kernel_contacts
+                               << " contacts)";
+    EXPECT_LE(cc.force_difference, tolerance());
+
+    // Full steps, across list rebuilds.
+    auto stepped = make(p.setup);
+    expect_trajectory_follows_the_oracle(p.setup, p.state, *stepped, tolerance(), 400);
+    EXPECT_GT(stepped->counters().rebuilds, 1u) << "the trajectory should cross list rebuilds";
+    SystemState final_state;
+    stepped->save(final_state);
+    EXPECT_GT(across_z(final_state), 0u);
+  }
+}
+
 // Every contact scheme the kernel implements, over a trajectory in which many
 // contacts start and end (the corrected events act only then); the others are
 // refused by name.
@@ -535,36 +583,39 @@ TEST_P(KernelCrosscheck, LatticeNetForcesAreExactlyZeroWithoutRaces) {
 
 INSTANTIATE_TEST_SUITE_P(RegisteredKernels, KernelCrosscheck, ::testing::ValuesIn(kernel_cases()), case_name);
 
-// Kernels that claim it give bitwise the same trajectory on every thread count.
+// Kernels that claim it give bitwise the same trajectory on every thread count,
+// sheared and (their other instantiation) unsheared.
 TEST(KernelDeterminism, ThreadInvariantKernelsAreBitwiseIdenticalForEveryThreadCount) {
   for (const KernelInfo& info : registered_kernels()) {
     if (!kThreadInvariantKernels.contains(std::string(info.name)) || info.max_threads < 2) continue;
-    SCOPED_TRACE(std::string(info.name));
-    // Several thousand particles, so that every thread owns a real range.
-    const Prepared p = prepare(4000, 0.6, ContactModel::series, 0);
-    std::vector<SystemState> finals;
-    std::vector<Mat3> virials;
-    for (int t = 1; t <= info.max_threads; ++t) {
-      KernelSetup setup = p.setup;
-      setup.threads = t;
-      auto kernel = make_kernel(info.name, setup);
-      kernel->load(p.state);
-      Mat3 virial = Mat3::Zero();
-      for (int s = 1; s <= 150; ++s) {
-        const StepSample sample = kernel->step(s % 10 == 0);
-        if (s % 10 == 0) virial += sample.contact_virial + sample.kinetic;
+    for (const double shear_rate : {kShearRate, 0.0}) {
+      SCOPED_TRACE(std::string(info.name) + " shear rate " + std::to_string(shear_rate));
+      // Several thousand particles, so that every thread owns a real range.
+      const Prepared p = prepare(4000, 0.6, ContactModel::series, 0, 2.06, 11, shear_rate);
+      std::vector<SystemState> finals;
+      std::vector<Mat3> virials;
+      for (int t = 1; t <= info.max_threads; ++t) {
+        KernelSetup setup = p.setup;
+        setup.threads = t;
+        auto kernel = make_kernel(info.name, setup);
+        kernel->load(p.state);
+        Mat3 virial = Mat3::Zero();
+        for (int s = 1; s <= 150; ++s) {
+          const StepSample sample = kernel->step(s % 10 == 0);
+          if (s % 10 == 0) virial += sample.contact_virial + sample.kinetic;
+        }
+        SystemState state;
+        kernel->save(state);
+        EXPECT_GE(kernel->counters().rebuilds, 2u);
+        finals.push_back(std::move(state));
+        virials.push_back(virial);
       }
-      SystemState state;
-      kernel->save(state);
-      EXPECT_GE(kernel->counters().rebuilds, 2u);
-      finals.push_back(std::move(state));
-      virials.push_back(virial);
-    }
-    for (std::size_t t = 1; t < finals.size(); ++t) {
-      EXPECT_EQ(finals[t].position, finals[0].position) << t + 1 << " threads";
-      EXPECT_EQ(finals[t].velocity, finals[0].velocity) << t + 1 << " threads";
-      EXPECT_EQ(finals[t].contacts, finals[0].contacts) << t + 1 << " threads";
-      EXPECT_EQ(virials[t], virials[0]) << t + 1 << " threads";
+      for (std::size_t t = 1; t < finals.size(); ++t) {
+        EXPECT_EQ(finals[t].position, finals[0].position) << t + 1 << " threads";
+        EXPECT_EQ(finals[t].velocity, finals[0].velocity) << t + 1 << " threads";
+        EXPECT_EQ(finals[t].contacts, finals[0].contacts) << t + 1 << " threads";
+        EXPECT_EQ(virials[t], virials[0]) << t + 1 << " threads";
+      }
     }
   }
 }

@@ -198,11 +198,12 @@ SHEARBENCH_SIMD_INLINE void compress_slots(std::uint32_t bits, std::uint32_t q, 
   }
 }
 
-// Pass 1 for the D::size() entries from q: minimum_image (lees_edwards.hpp)
+// Pass 1 for the D::size() entries from q: minimum_image (lees_edwards.hpp;
+// without shear nearest_image<false>, features.hpp, which needs no image index)
 // and r^2, lane-wise the oracle's operations; the candidates (r^2 below
 // contact_squared_bound) appended, packed, at `count`; the others' history
 // set to "not in contact". Returns the new count.
-template <ContactEvents Events, class D>
+template <ContactEvents Events, bool Sheared, class D>
 SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, const ParticleView& p,
                                                       const std::uint32_t* row, const std::uint32_t* partner,
                                                       double* history, std::uint32_t q, SweepScratch& s,
@@ -214,7 +215,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   D sz = gather<D>(p.z, j) - gather_ascending<D>(p.z, i, p.size);
   const D kz = stdx::nearbyint(sz * k.inverse_side);
   sz -= kz * k.side;
-  sx -= kz * k.offset;
+  if constexpr (Sheared) sx -= kz * k.offset;
   sx -= stdx::nearbyint(sx * k.inverse_side) * k.side;
   sy -= stdx::nearbyint(sy * k.inverse_side) * k.side;
   const D r_squared = sx * sx + sy * sy + sz * sz;
@@ -235,7 +236,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   compress(bits, sy, s.separation_y.data() + count);
   compress(bits, sz, s.separation_z.data() + count);
   compress(bits, r_squared, s.r_squared.data() + count);
-  compress(bits, kz, s.image_z.data() + count);
+  if constexpr (Sheared) compress(bits, kz, s.image_z.data() + count);
   return count + static_cast<std::uint32_t>(std::popcount(bits));
 }
 
@@ -263,9 +264,10 @@ SHEARBENCH_SIMD_INLINE typename V::mask_type as_mask(const M& mask) {
 }
 
 // Pass 2 for the V::size() packed candidates from m (the first `lanes` real):
-// image_relative_velocity, approach_increment, the contact law with history
-// (ContactUpdate) and f n, lane-wise the oracle's operations in Real.
-template <ContactModel Model, ContactEvents Events, class V>
+// image_relative_velocity (without shear v_j - v_i), approach_increment, the
+// contact law with history (ContactUpdate) and f n, lane-wise the oracle's
+// operations in Real.
+template <ContactModel Model, ContactEvents Events, bool Sheared, class V>
 SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
                                                    const RealConstants<typename V::value_type>& kr,
                                                    const ParticleView& p, double* history, SweepScratch& s,
@@ -279,8 +281,8 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   const D sy(s.separation_y.data() + m, stdx::element_aligned);
   const D sz(s.separation_z.data() + m, stdx::element_aligned);
   const D r_squared(s.r_squared.data() + m, stdx::element_aligned);
-  const D kz(s.image_z.data() + m, stdx::element_aligned);
-  const D wx = (gather<D>(p.vx, j) - gather<D>(p.vx, i)) - kz * k.image_velocity;
+  D wx = gather<D>(p.vx, j) - gather<D>(p.vx, i);
+  if constexpr (Sheared) wx -= D(s.image_z.data() + m, stdx::element_aligned) * k.image_velocity;
   const D wy = gather<D>(p.vy, j) - gather<D>(p.vy, i);
   const D wz = gather<D>(p.vz, j) - gather<D>(p.vz, i);
 
@@ -361,7 +363,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
 }  // namespace
 
 template <class Real>
-template <ContactModel Model, ContactEvents Events, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
 std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                                 std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
   const std::uint32_t n = end - begin;
@@ -372,8 +374,8 @@ std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const Pa
   // 1. Every entry, whole vectors then a scalar tail.
   constexpr auto kLanes = static_cast<std::uint32_t>(NativeDouble::size());
   std::uint32_t count = 0, q = 0;
-  for (; q + kLanes <= n; q += kLanes) count = separation_batch<Events, NativeDouble>(k, p, row, partner, history, q, s, count);
-  for (; q < n; ++q) count = separation_batch<Events, OneLane<double>>(k, p, row, partner, history, q, s, count);
+  for (; q + kLanes <= n; q += kLanes) count = separation_batch<Events, Sheared, NativeDouble>(k, p, row, partner, history, q, s, count);
+  for (; q < n; ++q) count = separation_batch<Events, Sheared, OneLane<double>>(k, p, row, partner, history, q, s, count);
 
   // 2. The candidates, whole vectors; the last one padded with lanes at
   // particle 0 and distance 2 r0 (out of contact, finite arithmetic), whose
@@ -389,12 +391,12 @@ std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const Pa
     s.separation_y[m] = 0.0;
     s.separation_z[m] = 0.0;
     s.r_squared[m] = 4.0 * k.contact_distance * k.contact_distance;
-    s.image_z[m] = 0.0;
+    if constexpr (Sheared) s.image_z[m] = 0.0;
   }
   const RealConstants<Real> kr(k);
   std::uint32_t contacts = 0;
   for (std::uint32_t m = 0; m < count; m += kRealLanes) {
-    contacts += contact_batch<Model, Events, V>(k, kr, p, history, s, m, std::min(kRealLanes, count - m));
+    contacts += contact_batch<Model, Events, Sheared, V>(k, kr, p, history, s, m, std::min(kRealLanes, count - m));
   }
   s.contacts = contacts;
   return count;

@@ -8,7 +8,8 @@
 //
 // Pair loop, per sweep of list entries (simd_kernel.cpp):
 //   1. entries in batches of native_simd<double>::size(): gather both
-//      positions, Lees-Edwards minimum image, r^2, in double; compress the
+//      positions, Lees-Edwards minimum image (plain periodic when the box is
+//      not sheared: no offset, no image index), r^2, in double; compress the
 //      entries with r^2 below r0^2 (+ rounding margin) and their separations
 //      into packed arrays (AVX-512: vcompress); a scalar (one-lane) tail;
 //   2. the packed entries in batches of native_simd<Real>::size(): gather
@@ -42,7 +43,7 @@ namespace simd {
 
 template <class Real>
 struct ExplicitSimdPairs {
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
   static std::uint32_t evaluate(const soa::PairConstants& k, const soa::ParticleView& p, const soa::ListView& list,
                                 std::uint32_t begin, std::uint32_t end, soa::SweepScratch& s);
 };

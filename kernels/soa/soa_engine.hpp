@@ -2,13 +2,16 @@
 // The whole step of a struct-of-arrays kernel around a pair-loop policy:
 //
 //   struct Pairs {
-//     template <ContactModel Model, ContactEvents Events, bool Sample>
+//     template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
 //     static std::uint32_t evaluate(const PairConstants&, const ParticleView&, const ListView&,
 //                                   std::uint32_t begin, std::uint32_t end, SweepScratch&);
 //   };
 //
 // evaluate() handles the list entries [begin, end) of one sweep as SweepScratch
-// (soa_system.hpp) describes and returns the number of kept entries; the engine
+// (soa_system.hpp) describes and returns the number of kept entries. Sheared is
+// false for a box without shear (shear_rate == 0): the pair loop then takes the
+// plain periodic minimum image and the plain relative velocity, with no
+// Lees-Edwards offset or image velocity (physics/features.hpp). The engine
 // owns everything else (kick, drift, wrap, rebuilds, net forces, threads,
 // sampling). Included only by the .cpp file of each kernel, which instantiates it.
 
@@ -27,37 +30,42 @@ class SoaEngine : public SoaSystem {
   using SoaSystem::SoaSystem;
 
   StepSample step(bool sample) {
-    return with_law([&]<ContactModel Model, ContactEvents Events>() {
-      return sample ? step_with<Model, Events, true>() : step_with<Model, Events, false>();
+    return with_law([&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
+      return sample ? step_with<Model, Events, Sheared, true>() : step_with<Model, Events, Sheared, false>();
     });
   }
 
   // Contacts at the current positions (history advanced, net forces), without
   // kick, drift, wrap or rebuild.
   void evaluate_forces() {
-    with_law([&]<ContactModel Model, ContactEvents Events>() { forces_with<Model, Events>(); });
+    with_law([&]<ContactModel Model, ContactEvents Events, bool Sheared>() { forces_with<Model, Events, Sheared>(); });
   }
 
  private:
-  // The run-time model and contact events as template arguments, once per
-  // step. The parallel law has no events to choose (check_contact_scheme).
+  // The run-time model, contact events and shear as template arguments, once
+  // per step. The parallel law has no events to choose (check_contact_scheme).
   template <class F>
   decltype(auto) with_law(F&& f) {
+    return setup_.box.shear_rate != 0.0 ? with_model<true>(f) : with_model<false>(f);
+  }
+
+  template <bool Sheared, class F>
+  decltype(auto) with_model(F& f) {
     if (setup_.model == ContactModel::parallel) {
-      return f.template operator()<ContactModel::parallel, ContactEvents::touch>();
+      return f.template operator()<ContactModel::parallel, ContactEvents::touch, Sheared>();
     }
     switch (setup_.scheme.events) {
       case ContactEvents::step:
-        return f.template operator()<ContactModel::series, ContactEvents::step>();
+        return f.template operator()<ContactModel::series, ContactEvents::step, Sheared>();
       case ContactEvents::corrected:
-        return f.template operator()<ContactModel::series, ContactEvents::corrected>();
+        return f.template operator()<ContactModel::series, ContactEvents::corrected, Sheared>();
       case ContactEvents::touch:
         break;
     }
-    return f.template operator()<ContactModel::series, ContactEvents::touch>();
+    return f.template operator()<ContactModel::series, ContactEvents::touch, Sheared>();
   }
 
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
   std::uint64_t evaluate_range(int thread, const PairConstants& constants) {
     clear_deferred(thread);
     SweepScratch& scratch = sweep_scratch_[static_cast<std::size_t>(thread)];
@@ -69,7 +77,7 @@ class SoaEngine : public SoaSystem {
     // the net-force sums); a sweep's scratch stays in L1.
     for (std::size_t sweep_end = last; sweep_end > first;) {
       const std::size_t sweep_begin = std::max(first, (sweep_end - 1) / kSweep * kSweep);
-      const std::uint32_t kept = Pairs::template evaluate<Model, Events, Sample>(
+      const std::uint32_t kept = Pairs::template evaluate<Model, Events, Sheared, Sample>(
           constants, particles, list, row_start_[sweep_begin], row_start_[sweep_end], scratch);
       contacts += accumulate_sweep<Sample>(thread, sweep_begin, sweep_end, scratch, kept);
       sweep_end = sweep_begin;
@@ -77,7 +85,7 @@ class SoaEngine : public SoaSystem {
     return contacts;
   }
 
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
   StepSample step_with() {
     const std::size_t n = size();
     const std::uint64_t next_step = step_ + 1;
@@ -90,7 +98,7 @@ class SoaEngine : public SoaSystem {
       if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
         rebuild_serially(offset, contacts_for_rebuild(), next_step);
       }
-      contacts = evaluate_range<Model, Events, Sample>(0, constants);
+      contacts = evaluate_range<Model, Events, Sheared, Sample>(0, constants);
       if constexpr (Sample) sample_particles(0);
     } else {
 #pragma omp parallel num_threads(setup_.threads)
@@ -112,7 +120,7 @@ class SoaEngine : public SoaSystem {
           finish_rebuild(next_step);
         }
         const double pairs_start = omp_get_wtime();
-        thread_contacts_[thread] = evaluate_range<Model, Events, Sample>(thread, constants);
+        thread_contacts_[thread] = evaluate_range<Model, Events, Sheared, Sample>(thread, constants);
         thread_busy_seconds_[thread] += omp_get_wtime() - pairs_start;
 #pragma omp barrier
         apply_deferred(thread);
@@ -130,17 +138,17 @@ class SoaEngine : public SoaSystem {
     return result;
   }
 
-  template <ContactModel Model, ContactEvents Events>
+  template <ContactModel Model, ContactEvents Events, bool Sheared>
   void forces_with() {
     const PairConstants constants = pair_constants(setup_.box.offset(step_, setup_.dt));
     std::uint64_t contacts = 0;
     if (setup_.threads == 1) {
-      contacts = evaluate_range<Model, Events, false>(0, constants);
+      contacts = evaluate_range<Model, Events, Sheared, false>(0, constants);
     } else {
 #pragma omp parallel num_threads(setup_.threads)
       {
         const int thread = omp_get_thread_num();
-        thread_contacts_[thread] = evaluate_range<Model, Events, false>(thread, constants);
+        thread_contacts_[thread] = evaluate_range<Model, Events, Sheared, false>(thread, constants);
 #pragma omp barrier
         apply_deferred(thread);
       }

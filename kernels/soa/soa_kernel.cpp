@@ -13,7 +13,7 @@
 namespace shearbench {
 namespace soa {
 
-template <ContactModel Model, ContactEvents Events, bool Sample>
+template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
 std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                             std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
   const std::uint32_t n = end - begin;
@@ -30,7 +30,8 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
   double* __restrict image_z = s.image_z.data();
   const double side = k.side, inverse_side = k.inverse_side, offset = k.offset;
 
-  // 1. Every entry: minimum_image (lees_edwards.hpp), component by component.
+  // 1. Every entry: minimum_image (lees_edwards.hpp), component by component;
+  // without shear, nearest_image<false> (features.hpp): no offset, no image index.
   // ivdep: the scratch arrays written here are not the particle arrays gathered
   // from (GCC cannot tell a gather's target apart from the stores).
 #pragma GCC ivdep
@@ -39,14 +40,14 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     double sx = x[j] - x[i], sy = y[j] - y[i], sz = z[j] - z[i];
     const double kz = std::nearbyint(sz * inverse_side);
     sz -= kz * side;
-    sx -= kz * offset;
+    if constexpr (Sheared) sx -= kz * offset;
     sx -= std::nearbyint(sx * inverse_side) * side;
     sy -= std::nearbyint(sy * inverse_side) * side;
     dx[q] = sx;
     dy[q] = sy;
     dz[q] = sz;
     r_squared[q] = sx * sx + sy * sy + sz * sz;
-    image_z[q] = kz;
+    if constexpr (Sheared) image_z[q] = kz;
   }
 
   // 2. The entries that may be in contact, in order (with corrected events,
@@ -67,8 +68,8 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     for (std::uint32_t q = 0; q < n; ++q) history[q] = r_squared[q] < bound ? history[q] : kNotInContact;
   }
 
-  // 3. The kept entries: image_relative_velocity, approach_increment and the
-  // contact law (contact_law.hpp), component by component.
+  // 3. The kept entries: image_relative_velocity (without shear, v_j - v_i),
+  // approach_increment and the contact law (contact_law.hpp), component by component.
   const double* __restrict vx = p.vx;
   const double* __restrict vy = p.vy;
   const double* __restrict vz = p.vz;
@@ -91,7 +92,8 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     kept_partner[m] = j;
     const double sx = dx[q], sy = dy[q], sz = dz[q];
     const double r = std::sqrt(r_squared[q]);
-    const double wx = (vx[j] - vx[i]) - image_z[q] * image_velocity;
+    // Sheared is a constant: the unsheared instantiation has no image term.
+    const double wx = Sheared ? (vx[j] - vx[i]) - image_z[q] * image_velocity : vx[j] - vx[i];
     const double wy = vy[j] - vy[i];
     const double wz = vz[j] - vz[i];
     // drift = dv dt; r_old = |d - drift|; s = drift . (drift - 2 d) / (r_old + r)

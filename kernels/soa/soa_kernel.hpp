@@ -5,8 +5,8 @@
 // division). Units: physics/units.hpp. Design notes: kernels/soa/README.md.
 //
 // Pair loop, per sweep of list entries (soa_kernel.cpp):
-//   1. every entry: gather both positions, Lees-Edwards minimum image, r^2
-//      (vectorised);
+//   1. every entry: gather both positions, Lees-Edwards minimum image (plain
+//      periodic when the box is not sheared), r^2 (vectorised);
 //   2. list the entries with r^2 below r0^2 (+ rounding margin), branch-free
 //      (scalar), and mark the others' history "not in contact" (vectorised);
 //   3. the listed entries: gather velocities, approach increment, contact law
@@ -27,7 +27,7 @@ namespace shearbench {
 namespace soa {
 
 struct AutoVectorisedPairs {
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
   static std::uint32_t evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
                                 std::uint32_t begin, std::uint32_t end, SweepScratch& s);
 };
