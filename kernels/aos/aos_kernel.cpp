@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
@@ -283,8 +284,10 @@ double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double of
   return max_squared;
 }
 
-template <ContactModel Model, bool Sample>
+template <class F>
 std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
+  constexpr ContactModel Model = F::model;
+  constexpr bool Sample = F::sampled;
   const auto update = [&] {
     if constexpr (Model == ContactModel::series) {
       return ContactUpdate<Model>(setup_.law, setup_.dt, setup_.scheme.update);
@@ -327,7 +330,7 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       Neighbour& e = neighbours[p];
       const Particle& pi = particles[entry_row[p]];
       const Particle& pj = particles[e.partner];
-      const Separation sep = minimum_image(box, offset, pj.position - pi.position);
+      const Separation sep = nearest_image<F::sheared>(box, offset, pj.position - pi.position);
       // Copied and reduced component by component: whole-vector (packet) reads
       // of these just-written temporaries would stall on store forwarding.
       const double dx = sep.vector.x(), dy = sep.vector.y(), dz = sep.vector.z();
@@ -358,7 +361,7 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
         c.in_contact = 0;
         continue;
       }
-      const Vec3 dv = image_relative_velocity(box, particles[c.row].velocity, particles[c.partner].velocity, c.image_z);
+      const Vec3 dv = relative_velocity<F::sheared>(box, particles[c.row].velocity, particles[c.partner].velocity, c.image_z);
       // Through memory, component by component (see pass 1).
       Vec3& relative_velocity = c.relative_velocity;
       relative_velocity.x() = dv.x();
@@ -422,8 +425,9 @@ void AosKernel::sample_particles(int thread) {
   }
 }
 
-template <ContactModel Model, bool Sample>
+template <class F>
 StepSample AosKernel::step_with() {
+  constexpr bool Sample = F::sampled;
   const std::size_t n = particles_.size();
   const std::uint64_t next_step = step_ + 1;
   const double offset = setup_.box.offset(next_step, setup_.dt);
@@ -436,7 +440,7 @@ StepSample AosKernel::step_with() {
     if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
       rebuild_serially(offset, current_contacts(false), next_step);
     }
-    contacts = evaluate_range<Model, Sample>(0, offset);
+    contacts = evaluate_range<F>(0, offset);
     if constexpr (Sample) sample_particles(0);
   } else {
     std::vector<ContactRecord> history;
@@ -459,7 +463,7 @@ StepSample AosKernel::step_with() {
 #pragma omp single
         finish_rebuild(next_step);
       }
-      thread_contacts_[thread] = evaluate_range<Model, Sample>(thread, offset);
+      thread_contacts_[thread] = evaluate_range<F>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
       // A thread's own particles are final once its deferred forces are in.
@@ -490,17 +494,17 @@ StepSample AosKernel::step_with() {
 
 // The pair loop and the deferred forces of step_with, at the current offset:
 // the same sums in the same order, so the net forces equal a step's bitwise.
-template <ContactModel Model>
+template <class F>
 void AosKernel::forces_with() {
   const double offset = setup_.box.offset(step_, setup_.dt);
   std::uint64_t contacts = 0;
   if (setup_.threads == 1) {
-    contacts = evaluate_range<Model, false>(0, offset);
+    contacts = evaluate_range<F>(0, offset);
   } else {
 #pragma omp parallel num_threads(setup_.threads)
     {
       const int thread = omp_get_thread_num();
-      thread_contacts_[thread] = evaluate_range<Model, false>(thread, offset);
+      thread_contacts_[thread] = evaluate_range<F>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
     }
@@ -510,18 +514,13 @@ void AosKernel::forces_with() {
 }
 
 void AosKernel::evaluate_forces() {
-  if (setup_.model == ContactModel::series) {
-    forces_with<ContactModel::series>();
-  } else {
-    forces_with<ContactModel::parallel>();
-  }
+  with_features(setup_.model, setup_.box.shear_rate != 0.0, false,
+                [&]<class F>() { forces_with<F>(); });
 }
 
 StepSample AosKernel::step(bool sample) {
-  if (setup_.model == ContactModel::series) {
-    return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();
-  }
-  return sample ? step_with<ContactModel::parallel, true>() : step_with<ContactModel::parallel, false>();
+  return with_features(setup_.model, setup_.box.shear_rate != 0.0, sample,
+                       [&]<class F>() { return step_with<F>(); });
 }
 
 }  // namespace shearbench

@@ -112,12 +112,14 @@ class AosKernel {
   static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
 
-  template <ContactModel Model, bool Sample>
+  // F is a physics/features.hpp Features<Model, Sheared, Sampled>, chosen once
+  // per step: an unsheared box's pair loop has no Lees-Edwards image work.
+  template <class F>
   StepSample step_with();
-  template <ContactModel Model>
+  template <class F>
   void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
-  template <ContactModel Model, bool Sample>
+  template <class F>
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);
