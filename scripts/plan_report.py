@@ -3,9 +3,10 @@
 
 Usage: scripts/plan_report.py build/release/suite/cli/shearbench suite/scenes results/
 Reads results/benchmarks.csv (the planner's data), runs `shearbench plan --json`
-on each scene and writes results/scene_plans.md: the chosen kernel and thread
-count, and the measured particle-steps/s of every kernel and thread count at the
-benchmark point the planner used, so the choice can be checked to be the fastest.
+on each scene and writes results/scene_plans.md: the chosen kernel, thread count
+and precision, and the measured particle-steps/s of every kernel and thread count
+at the benchmark point the planner used, so the choice can be checked to be the
+fastest of those valid at the scene's precision (the plan's kernel.chosen_among).
 """
 import csv
 import glob
@@ -24,11 +25,14 @@ def main(shearbench, scenes, out_dir):
         "# The planner's choices on the shipped scenes",
         "",
         f"Made by `scripts/plan_report.py` from `{table}` (the main job's benchmarks). For each scene: the kernel and "
-        "thread count `shearbench plan` chooses, and the measured rate of every alternative at the benchmark point "
-        "it used (nearest N and phi).",
+        "thread count `shearbench plan` chooses, the precision asked for (the scene's `run.precision`) and chosen, "
+        "and the measured rate of every alternative at the benchmark point it used (nearest N and phi). \"Chosen is "
+        "fastest\" compares it with the alternatives valid at that precision (with `auto`, float counts only when "
+        "the scene allows it and it is measured more than 1.10x the fastest double kernel: suite/scenes/README.md).",
         "",
-        "| scene | N | phi | chosen | expected s/step | alternatives at that point (particle-steps/s) | chosen is fastest |",
-        "|---|---|---|---|---|---|---|",
+        "| scene | N | phi | chosen | precision (asked: chosen) | expected s/step | alternatives at that point "
+        "(particle-steps/s) | chosen is fastest valid |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for path in sorted(glob.glob(os.path.join(scenes, "*.toml"))):
         plan = json.loads(subprocess.run([shearbench, "plan", path, "--json", "--benchmarks", table],
@@ -44,7 +48,8 @@ def main(shearbench, scenes, out_dir):
                                if point_n is not None and int(r["particles"]) == point_n
                                and abs(float(r["phi"]) - point_phi) < 1e-9), reverse=True)
         chosen = (plan["kernel"]["name"], plan["kernel"]["threads"])
-        best = (alternatives[0][1], alternatives[0][2]) if alternatives else None
+        valid = [(k, t) for _, k, t in alternatives if k in plan["kernel"]["chosen_among"]]
+        best = valid[0] if valid else None
         listing = ", ".join(f"{k}/{t}: {rate:.2e}" for rate, k, t in alternatives) or "no data"
         seconds = plan["expected_seconds_per_step"]
         n = phi = ""
@@ -54,7 +59,8 @@ def main(shearbench, scenes, out_dir):
                     n = line.split("=")[1].split("#")[0].strip()
                 if line.startswith("volume_fraction"):
                     phi = line.split("=")[1].split("#")[0].strip()
-        lines.append(f"| {plan['scene']} | {n or 2} | {phi or '-'} | {chosen[0]} on {chosen[1]} | "
+        precision = f"{plan['precision']['requested']}: {plan['precision']['name']}"
+        lines.append(f"| {plan['scene']} | {n or 2} | {phi or '-'} | {chosen[0]} on {chosen[1]} | {precision} | "
                      f"{'' if seconds is None else f'{seconds:.2e}'} | {listing} | {'yes' if best == chosen else 'NO'} |")
     handle, temporary = tempfile.mkstemp(dir=out_dir, prefix=".tmp-")
     with os.fdopen(handle, "w") as out:

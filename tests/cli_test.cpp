@@ -242,6 +242,68 @@ TEST(CommandLine, PlanAndRunACollisionScene) {
   std::filesystem::remove_all(out);
 }
 
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+}
+
+// run.precision and --precision: the plan's choice (from a benchmark table in
+// which the float kernel is 1.2x the fastest double one) is what `run`
+// executes, the flag overrides the scene, and bad values are refused by name.
+TEST(CommandLine, PlanAndRunHonourThePrecisionOfTheSceneOrTheFlag) {
+  const auto dir = scratch("precision");
+  std::filesystem::create_directories(dir);
+  const auto table = dir / "benchmarks.csv";
+  write_text(table, "mode,kernel,particles,phi,threads,particle_steps_per_s,ns_per_contact,speedup\n"
+                    "full_step,simd,108,0.5,1,5e7,,\nfull_step,simd-float,108,0.5,1,6e7,,\n");
+  auto scene_with = [&](const std::string& precision) {
+    const auto file = dir / (precision + ".toml");
+    write_text(file, "name = \"p\"\n[particles]\ncount = 108\nvolume_fraction = 0.5\npacking_sweeps = 20\n"
+                     "[contact]\nstiffness = 1\nratio = 0.3\n[flow]\nshear_rate = 0.01\n"
+                     "[time]\ndt = 0.02\nsteps = 20\n[run]\nprecision = \"" + precision + "\"\n");
+    return file.string();
+  };
+  const std::string benchmarks = " --benchmarks " + table.string();
+  auto planned = [&](const std::string& arguments) {
+    const Outcome outcome = run("plan " + arguments + benchmarks + " --json");
+    EXPECT_EQ(outcome.status, 0) << outcome.output;
+    return outcome.status == 0 ? nlohmann::json::parse(outcome.output) : nlohmann::json{};
+  };
+  const auto automatic = planned(scene_with("auto"));
+  EXPECT_EQ(automatic["kernel"]["name"], "simd-float");
+  EXPECT_EQ(automatic["precision"]["name"], "float");
+  EXPECT_EQ(automatic["precision"]["requested"], "auto");
+  EXPECT_NE(automatic["precision"]["why"].get<std::string>().find("auto: float"), std::string::npos);
+  EXPECT_EQ(planned(scene_with("double"))["kernel"]["name"], "simd");
+  EXPECT_EQ(planned(scene_with("auto") + " --precision double")["kernel"]["name"], "simd");
+  EXPECT_EQ(planned(scene_with("double") + " --precision float")["kernel"]["name"], "simd-float");
+  EXPECT_EQ(planned(scene_with("float") + " --kernel simd")["kernel"]["name"], "simd");
+
+  // run executes the plan: the kernel it ran is the one planned, in its precision.
+  for (const auto& [arguments, kernel] : {std::pair{scene_with("auto"), "simd-float"},
+                                          std::pair{scene_with("auto") + " --precision double", "simd"}}) {
+    const auto out = dir / "out";
+    std::filesystem::remove_all(out);
+    const Outcome outcome = run("run " + arguments + benchmarks + " --quiet --json --out " + out.string());
+    ASSERT_EQ(outcome.status, 0) << outcome.output;
+    const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+    EXPECT_EQ(summary["parameters"]["kernel"], kernel) << arguments;
+    EXPECT_EQ(summary["provenance"]["plan"]["kernel"]["name"], kernel) << arguments;
+  }
+
+  const Outcome bad_key = run("run " + scene_with("half") + benchmarks + " --out " + (dir / "bad").string());
+  EXPECT_EQ(bad_key.status, 2) << bad_key.output;
+  EXPECT_NE(bad_key.output.find("run.precision = \"half\" is not allowed: it must be one of double, float, auto"),
+            std::string::npos)
+      << bad_key.output;
+  const Outcome bad_flag = run("plan " + scene_with("auto") + " --precision half");
+  EXPECT_NE(bad_flag.status, 0) << bad_flag.output;
+  EXPECT_NE(bad_flag.output.find("half not in {double,float,auto}"), std::string::npos) << bad_flag.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CommandLine, RunRejectsABadSceneAndWritesNothing) {
   const auto dir = scratch("bad-scene");
   std::filesystem::create_directories(dir);

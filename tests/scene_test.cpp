@@ -1,6 +1,7 @@
 // Scene files and the planner: every shipped scene loads and plans; bad files
 // are rejected with messages that name the key, the value and the range.
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -149,6 +150,129 @@ TEST(Planner, PicksTheFastestMeasuredKernelAtTheNearestPoint) {
   ASSERT_TRUE(forced.seconds_per_step.has_value());
   EXPECT_NEAR(*forced.seconds_per_step, 108 / 8e6, 1e-15);
   EXPECT_THROW((void)make_plan(scene, rows, {std::string("no-such-kernel"), std::nullopt, 2}), std::invalid_argument);
+}
+
+TEST(SceneFile, PrecisionIsDoubleByDefaultAndOneOfDoubleFloatAuto) {
+  EXPECT_EQ(parse_scene(kGood, "good.toml").precision, "double");
+  for (const char* value : {"double", "float", "auto"}) {
+    const Scene scene = parse_scene(std::string(kGood) + "[run]\nprecision = \"" + value + "\"\n", "p.toml");
+    EXPECT_EQ(scene.precision, value);
+  }
+  expect_rejected(std::string(kGood) + "[run]\nprecision = \"half\"\n",
+                  "run.precision = \"half\" is not allowed: it must be one of double, float, auto");
+  expect_rejected(std::string(kGood) + "[run]\nprecision = 32\n", "run.precision = 32 has the wrong type");
+}
+
+// One measured point (N = 108, phi = 0.5) where the float kernel runs at
+// `float_rate` against simd's 5e7 and soa's 4e7 (1 thread).
+std::vector<BenchmarkRow> rows_with_float_at(double float_rate) {
+  return {{"full_step", "simd", 108, 0.5, 1, 5e7},
+          {"full_step", "soa", 108, 0.5, 1, 4e7},
+          {"full_step", "simd-float", 108, 0.5, 1, float_rate},
+          {"full_step", "simd-float", 10976, 0.5, 1, 1e9}};  // far away: ignored
+}
+
+Scene with_precision(const char* precision, const char* scene_text = kGood) {
+  return parse_scene(std::string(scene_text) + "[run]\nprecision = \"" + precision + "\"\n", "p.toml");
+}
+
+TEST(Planner, DoubleUnlessTheSceneOrAFlagAsksForFloat) {
+  const auto fast_float = rows_with_float_at(6e7);  // 1.2x the fastest double
+  const Plan by_default = make_plan(parse_scene(kGood, "good.toml"), fast_float, {});
+  EXPECT_EQ(by_default.kernel, "simd");
+  EXPECT_EQ(by_default.precision, "double");
+  EXPECT_EQ(by_default.precision_request, "double");
+  EXPECT_FALSE(std::count(by_default.valid_kernels.begin(), by_default.valid_kernels.end(), "simd-float"));
+  EXPECT_NE(by_default.precision_reason.find("run.precision = \"double\""), std::string::npos)
+      << by_default.precision_reason;
+
+  // Float when asked, even where it is slower.
+  const Plan asked = make_plan(with_precision("float"), rows_with_float_at(3e7), {});
+  EXPECT_EQ(asked.kernel, "simd-float");
+  EXPECT_EQ(asked.precision, "float");
+  ASSERT_TRUE(asked.seconds_per_step.has_value());
+  EXPECT_NEAR(*asked.seconds_per_step, 108 / 3e7, 1e-15);
+
+  // A flag over the scene, both ways.
+  EXPECT_EQ(make_plan(with_precision("float"), fast_float, {.precision = "double"}).kernel, "simd");
+  EXPECT_EQ(make_plan(parse_scene(kGood, "good.toml"), fast_float, {.precision = "float"}).kernel, "simd-float");
+  try {
+    (void)make_plan(parse_scene(kGood, "good.toml"), fast_float, {.precision = "half"});
+    ADD_FAILURE() << "precision half was planned";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("precision = 'half' is not allowed: it must be one of double, float, auto"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
+TEST(Planner, AutoPicksFloatOnlyWhenMeasuredFasterByTheMarginAndTheSceneAllowsIt) {
+  const Plan faster = make_plan(with_precision("auto"), rows_with_float_at(6e7), {});
+  EXPECT_EQ(faster.kernel, "simd-float");
+  EXPECT_EQ(faster.precision, "float");
+  EXPECT_EQ(faster.precision_request, "auto");
+  EXPECT_NE(faster.precision_reason.find("auto: float"), std::string::npos) << faster.precision_reason;
+
+  // Faster, but within the margin: not known to be faster, so double.
+  const Plan marginal = make_plan(with_precision("auto"), rows_with_float_at(5e7 * kFloatSpeedMargin * 0.99), {});
+  EXPECT_EQ(marginal.kernel, "simd");
+  EXPECT_EQ(marginal.precision, "double");
+  EXPECT_NE(marginal.precision_reason.find("not more than"), std::string::npos) << marginal.precision_reason;
+  EXPECT_FALSE(std::count(marginal.valid_kernels.begin(), marginal.valid_kernels.end(), "simd-float"));
+
+  const Plan slower = make_plan(with_precision("auto"), rows_with_float_at(3e7), {});
+  EXPECT_EQ(slower.kernel, "simd");
+  EXPECT_EQ(make_plan(with_precision("auto"), {}, {}).precision, "double") << "no data: no evidence for float";
+
+  // A binary collision never runs in float on its own choice.
+  const char* collision = R"(
+name = "c"
+kind = "collision"
+[contact]
+stiffness = 1.0
+restitution = 0.6
+[time]
+dt = 0.02
+)";
+  const std::vector<BenchmarkRow> collision_rows{{"full_step", "simd", 2, 0.0, 1, 5e7},
+                                                 {"full_step", "simd-float", 2, 0.0, 1, 5e8}};
+  const Plan binary = make_plan(with_precision("auto", collision), collision_rows, {});
+  EXPECT_EQ(binary.kernel, "simd");
+  EXPECT_NE(binary.precision_reason.find("binary collision"), std::string::npos) << binary.precision_reason;
+  EXPECT_FALSE(float_refusal(with_precision("auto", collision)).empty());
+  EXPECT_TRUE(float_refusal(with_precision("auto")).empty());
+}
+
+TEST(Planner, ARequestedKernelRunsAtItsOwnPrecisionUnlessOneIsAskedFor) {
+  const auto rows = rows_with_float_at(6e7);
+  // --kernel alone: that kernel, whatever the scene's precision.
+  EXPECT_EQ(make_plan(with_precision("float"), rows, {.kernel = "simd"}).kernel, "simd");
+  EXPECT_EQ(make_plan(with_precision("double"), rows, {.kernel = "simd-float"}).precision, "float");
+  // --kernel with --precision: its twin.
+  EXPECT_EQ(make_plan(parse_scene(kGood, "good.toml"), rows, {.kernel = "simd", .precision = "float"}).kernel,
+            "simd-float");
+  EXPECT_EQ(make_plan(parse_scene(kGood, "good.toml"), rows, {.kernel = "simd-float", .precision = "double"}).kernel,
+            "simd");
+  // A kernel pinned in the scene takes the scene's precision; with auto, its own.
+  const std::string pinned = std::string(kGood) + "[run]\nkernel = \"simd\"\n";
+  EXPECT_EQ(make_plan(parse_scene(pinned + "precision = \"float\"\n", "k.toml"), rows, {}).kernel, "simd-float");
+  EXPECT_EQ(make_plan(parse_scene(pinned + "precision = \"auto\"\n", "k.toml"), rows, {}).kernel, "simd");
+  // No float twin: refused by name.
+  try {
+    (void)make_plan(parse_scene(kGood, "good.toml"), rows, {.kernel = "oracle", .precision = "float"});
+    ADD_FAILURE() << "oracle in float was planned";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("not available for kernel 'oracle'"), std::string::npos) << error.what();
+  }
+}
+
+TEST(ShippedScenes, ShearBoxesLetThePlannerChooseThePrecision) {
+  for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
+    if (entry.path().extension() != ".toml") continue;
+    const Scene scene = load_scene(entry.path());
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_EQ(scene.precision, scene.kind == SceneKind::shear ? "auto" : "double");
+  }
 }
 
 TEST(Planner, ShearOnlyWhenShearedAndRefusesAnUnstableStep) {

@@ -25,6 +25,7 @@ struct SceneOptions {
   std::string scene;
   std::optional<std::string> kernel;
   std::optional<int> threads;
+  std::optional<std::string> precision;
   std::optional<std::uint64_t> steps;
   std::optional<std::string> out;
   std::string benchmarks = SHEARBENCH_SOURCE_DIR "/results/benchmarks.csv";
@@ -36,6 +37,10 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
   command.add_option("scene", o.scene, "Scene file (TOML; see suite/scenes/README.md)")->required()->check(CLI::ExistingFile);
   command.add_option("--kernel", o.kernel, "Use this kernel instead of the planned one");
   command.add_option("--threads", o.threads, "Use this many threads instead of the planned number");
+  command.add_option("--precision", o.precision,
+                     "Precision of the pair arithmetic instead of the scene's run.precision: double, float, or auto "
+                     "(the planner chooses); with --kernel, that kernel's twin in this precision")
+      ->check(CLI::IsMember({"double", "float", "auto"}));
   command.add_option("--steps", o.steps, "Run this many steps instead of the scene's time.steps (the warm-up keeps its share)");
   command.add_option("--benchmarks", o.benchmarks, "Benchmark table the planner chooses from")->capture_default_str();
   command.add_flag("--json", o.json, "Print JSON");
@@ -52,7 +57,8 @@ std::pair<Scene, Plan> scene_and_plan(const SceneOptions& o) {
     scene.shear.steps = *o.steps;
     scene.shear.warmup_steps = static_cast<std::uint64_t>(share * static_cast<double>(*o.steps));
   }
-  const Plan plan = make_plan(scene, read_benchmark_table(o.benchmarks), {o.kernel, o.threads, available_threads()});
+  const Plan plan = make_plan(scene, read_benchmark_table(o.benchmarks),
+                              {o.kernel, o.threads, available_threads(), o.precision});
   scene.shear.kernel = scene.collision.kernel = plan.kernel;
   scene.shear.threads = plan.threads;
   return {scene, plan};
@@ -61,8 +67,10 @@ std::pair<Scene, Plan> scene_and_plan(const SceneOptions& o) {
 nlohmann::json plan_json(const Scene& scene, const Plan& plan) {
   return {{"scene", scene.name},
           {"kind", scene.kind == SceneKind::collision ? "collision" : "shear"},
-          {"kernel", {{"name", plan.kernel}, {"threads", plan.threads}, {"why", plan.kernel_reason}}},
-          {"precision", {{"name", plan.precision}, {"why", plan.precision_reason}}},
+          {"kernel",
+           {{"name", plan.kernel}, {"threads", plan.threads}, {"why", plan.kernel_reason},
+            {"chosen_among", plan.valid_kernels}}},
+          {"precision", {{"name", plan.precision}, {"requested", plan.precision_request}, {"why", plan.precision_reason}}},
           {"lees_edwards", {{"on", plan.lees_edwards}, {"why", plan.lees_edwards_reason}}},
           {"stress_sampling", {{"on", plan.stress_sampling}, {"every", plan.sample_every},
                                {"profile_bins", plan.profile_bins}}},

@@ -46,15 +46,26 @@ struct Choice {
   const BenchmarkRow* row = nullptr;
 };
 
+bool contains(const std::vector<std::string>& names, std::string_view name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The registered kernels whose pair arithmetic is in `precision`, or all of
+// them for "any", in registration order.
+std::vector<std::string> kernels_at(std::string_view precision) {
+  std::vector<std::string> names;
+  for (const KernelInfo& k : registered_kernels()) {
+    if (precision == "any" || k.precision == precision) names.emplace_back(k.name);
+  }
+  return names;
+}
+
 // The measured point nearest the scene (in log N and phi), then the fastest
-// registered kernel and thread count measured there.
+// of the `valid` kernels and thread counts measured there.
 std::optional<Choice> fastest_measured(const std::vector<BenchmarkRow>& rows, std::size_t particles, double phi,
-                                       int max_threads, const std::optional<std::string>& only_kernel) {
+                                       int max_threads, const std::vector<std::string>& valid) {
   auto usable = [&](const BenchmarkRow& r) {
-    if (r.mode != "full_step" || r.threads > max_threads) return false;
-    if (only_kernel && r.kernel != *only_kernel) return false;
-    const auto kernels = registered_kernels();
-    return std::any_of(kernels.begin(), kernels.end(), [&](const KernelInfo& k) { return k.name == r.kernel; });
+    return r.mode == "full_step" && r.threads <= max_threads && contains(valid, r.kernel);
   };
   auto distance = [&](const BenchmarkRow& r) {
     return std::fabs(std::log(static_cast<double>(r.particles) / static_cast<double>(particles))) +
@@ -75,7 +86,29 @@ std::optional<Choice> fastest_measured(const std::vector<BenchmarkRow>& rows, st
   return best;
 }
 
+std::string describe(const Choice& c) {
+  return fmt::format("{} on {} thread(s), {:.3g} particle-steps/s at N = {}, phi = {}", c.kernel, c.threads, c.rate,
+                     c.row->particles, c.row->volume_fraction);
+}
+
+// Without benchmark data: the oracle for small systems, else the first fast kernel.
+std::string default_kernel(const std::vector<std::string>& valid, std::size_t particles) {
+  if (contains(valid, "oracle") && (particles <= 2000 || valid.size() == 1)) return "oracle";
+  for (const auto& k : valid) {
+    if (k != "oracle") return k;
+  }
+  return valid.front();
+}
+
 }  // namespace
+
+std::string float_refusal(const Scene& scene) {
+  if (scene.kind == SceneKind::collision) {
+    return "a binary collision measures e and T_c against the analytic curve, and float's restitution error "
+           "floor (~1e-4 relative) would be part of that result";
+  }
+  return {};
+}
 
 Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, const PlanRequest& request) {
   Plan plan;
@@ -86,33 +119,103 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   const std::optional<int> thread_request = request.threads ? request.threads : scene.threads;
   const int max_threads = thread_request.value_or(request.available_threads);
 
-  if (auto best = fastest_measured(benchmarks, particles, phi, max_threads, kernel_request)) {
+  // The precision asked for, and by whom: a flag over a requested kernel's own
+  // over the scene's run.precision.
+  std::string precision = scene.precision;
+  std::string asked_by = fmt::format("the scene's run.precision = \"{}\"", scene.precision);
+  if (request.precision) {
+    precision = *request.precision;
+    asked_by = fmt::format("--precision {}", precision);
+  } else if (request.kernel) {
+    precision = std::string(find_kernel(*request.kernel).precision);
+    asked_by = fmt::format("that of the requested kernel '{}'", *request.kernel);
+  }
+  if (precision != "double" && precision != "float" && precision != "auto") {
+    throw std::invalid_argument(
+        fmt::format("precision = '{}' is not allowed: it must be one of double, float, auto", precision));
+  }
+  plan.precision_request = precision;
+  const std::string refusal = float_refusal(scene);
+
+  std::optional<std::string> only_kernel;
+  if (kernel_request) {
+    // A kernel pinned in the scene with precision auto decides the precision.
+    if (precision == "auto") {
+      precision = std::string(find_kernel(*kernel_request).precision);
+      asked_by = fmt::format("auto, with the kernel '{}' pinned: its own", *kernel_request);
+    }
+    only_kernel = kernel_at_precision(*kernel_request, precision);
+    plan.valid_kernels = {*only_kernel};
+  } else if (precision == "auto") {
+    plan.valid_kernels = kernels_at(refusal.empty() ? "any" : "double");
+  } else {
+    plan.valid_kernels = kernels_at(precision);
+    if (plan.valid_kernels.empty()) {
+      throw std::invalid_argument(fmt::format("precision = {}: no registered kernel computes in {}", precision, precision));
+    }
+  }
+
+  std::optional<Choice> best = fastest_measured(benchmarks, particles, phi, max_threads, plan.valid_kernels);
+  if (precision == "auto") {
+    if (!refusal.empty()) {
+      plan.precision_reason = fmt::format("auto: double, because {}", refusal);
+    } else {
+      const auto doubles = kernels_at("double");
+      const std::optional<Choice> best_double = fastest_measured(benchmarks, particles, phi, max_threads, doubles);
+      const bool float_best = best && find_kernel(best->kernel).precision == "float";
+      if (float_best && best_double && best->rate <= kFloatSpeedMargin * best_double->rate) {
+        plan.precision_reason = fmt::format(
+            "auto: double; the fastest float kernel ({}) is not more than {:.2f}x the fastest double one ({})",
+            describe(*best), kFloatSpeedMargin, describe(*best_double));
+        best = best_double;
+      } else if (float_best) {
+        plan.precision_reason = fmt::format(
+            "auto: float; {} is {:.2f}x the fastest double kernel{}, and float is accurate enough: a shear box's "
+            "stresses are time averages of a chaotic flow, with statistical errors far above float's ~2e-6 "
+            "relative force error",
+            describe(*best), best_double ? best->rate / best_double->rate : 0.0,
+            best_double ? fmt::format(" ({})", describe(*best_double)) : std::string(" (none measured)"));
+      } else {
+        plan.precision_reason = best ? fmt::format("auto: double; a double kernel is the fastest measured ({})",
+                                                   describe(*best))
+                                     : std::string("auto: double; no benchmark data shows a float kernel faster");
+      }
+      // Without data, or with double the faster: only double kernels remain valid.
+      if (!best || find_kernel(best->kernel).precision == "double") plan.valid_kernels = doubles;
+    }
+  } else {
+    plan.precision_reason = fmt::format("{}: only {} kernels considered", asked_by, precision);
+  }
+
+  if (best) {
     plan.kernel = best->kernel;
     plan.threads = thread_request.value_or(best->threads);
-    plan.kernel_reason = fmt::format("{}{} on {} thread(s) is the fastest measured at N = {}, phi = {}: {:.3g} "
-                                     "particle-steps/s",
-                                     best->kernel, kernel_request ? " (requested)" : "", best->threads,
-                                     best->row->particles, best->row->volume_fraction, best->rate);
+    plan.kernel_reason =
+        kernel_request
+            ? fmt::format("requested ({}), measured at N = {}, phi = {}: {:.3g} particle-steps/s on {} thread(s)",
+                          *kernel_request, best->row->particles, best->row->volume_fraction, best->rate,
+                          best->threads)
+            : fmt::format("{} on {} thread(s) is the fastest {} kernel measured at N = {}, phi = {}: {:.3g} "
+                          "particle-steps/s",
+                          best->kernel, best->threads, find_kernel(best->kernel).precision, best->row->particles,
+                          best->row->volume_fraction, best->rate);
     plan.seconds_per_step = static_cast<double>(particles) / best->rate;
     plan.timing_reason = fmt::format("N / ({:.3g} particle-steps/s measured at N = {}, phi = {})", best->rate,
                                      best->row->particles, best->row->volume_fraction);
   } else {
-    // Without data: the oracle for small systems, else the first fast kernel.
-    const auto kernels = registered_kernels();
-    plan.kernel = kernel_request.value_or(
-        particles <= 2000 || kernels.size() == 1 ? std::string("oracle") : std::string(kernels[1].name));
+    plan.kernel = only_kernel.value_or(default_kernel(plan.valid_kernels, particles));
     plan.threads = thread_request.value_or(std::min(request.available_threads, find_kernel(plan.kernel).max_threads));
     plan.kernel_reason = kernel_request ? "requested (no benchmark data for it)"
                                         : "no benchmark data (run the main job to measure): default choice";
     plan.timing_reason = "no benchmark data";
   }
+  plan.precision = std::string(find_kernel(plan.kernel).precision);
   const KernelInfo& kernel = find_kernel(plan.kernel);
   plan.threads = std::clamp(plan.threads, 1, kernel.max_threads);
   if (thread_request && *thread_request > kernel.max_threads) {
     throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
                                             *thread_request, plan.kernel, kernel.max_threads));
   }
-  plan.precision_reason = "every registered kernel runs in double";
 
   // Time step against the contact and the stability bound, in units of T_n.
   double ratio = 0.0;

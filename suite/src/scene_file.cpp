@@ -174,11 +174,12 @@ Contact read_contact(const toml::table& root, double radius, double mass, const 
 
 void read_run(const toml::table& root, Scene& scene, const std::string& origin) {
   const TableReader t(subtable(root, "run", origin), "run", origin);
-  t.allow({"seed", "output", "kernel", "threads"});
+  t.allow({"seed", "output", "kernel", "threads", "precision"});
   if (auto seed = t.integer("seed")) scene.shear.seed = static_cast<std::uint64_t>(t.at_least("seed", *seed, 0));
   scene.output = t.string("output").value_or("runs/" + scene.name);
   if (auto kernel = t.string("kernel"); kernel && *kernel != "auto") scene.kernel = *kernel;
   if (auto threads = t.integer("threads")) scene.threads = static_cast<int>(t.at_least("threads", *threads, 1));
+  if (auto precision = t.string("precision")) scene.precision = t.one_of("precision", *precision, {"double", "float", "auto"});
 }
 
 }  // namespace

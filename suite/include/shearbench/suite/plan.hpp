@@ -31,7 +31,9 @@ struct Plan {
   std::string kernel;
   int threads = 1;
   std::string kernel_reason;
-  std::string precision = "double";
+  std::vector<std::string> valid_kernels;  // those the choice was made among (the precision's)
+  std::string precision = "double";        // of the chosen kernel's pair arithmetic
+  std::string precision_request;           // double, float or auto, from the flag or the scene
   std::string precision_reason;
   bool lees_edwards = false;
   std::string lees_edwards_reason;
@@ -49,13 +51,37 @@ struct Plan {
 };
 
 struct PlanRequest {
-  std::optional<std::string> kernel;  // overrides the choice
-  std::optional<int> threads;
+  std::optional<std::string> kernel{};  // overrides the choice
+  std::optional<int> threads{};
   int available_threads = 2;
+  // Overrides the scene's run.precision: double, float or auto. A requested
+  // kernel without it runs at its own precision; with it, at its twin of that
+  // precision (registry.hpp, kernel_at_precision).
+  std::optional<std::string> precision{};
 };
 
+// Precision (the scene's run.precision, or the request's):
+// - double or float: only kernels whose pair arithmetic has that precision;
+// - auto: float (simd-float) only when the scene tolerates it, float_refusal()
+//   is empty, and the fastest float kernel at the nearest measured point beats
+//   the fastest double one by more than kFloatSpeedMargin; else double.
+// The margin is above the spread of repeated benchmark medians on the shared
+// machine (coefficients of variation 3 to 7 %): a float kernel measured within
+// it is not known to be faster, and float costs accuracy.
+inline constexpr double kFloatSpeedMargin = 1.10;
+
+// Why the scene needs double, or empty when float is accurate enough: float
+// pair arithmetic gives contact forces within ~2e-6 of double's (relative to
+// the largest) and a restitution error floor of ~1e-4 in binary collisions. A
+// collision scene measures e and T_c against the analytic curve, so the floor
+// would be part of its result; a shear box's outputs are time averages of a
+// chaotic flow, whose statistical errors are far above 2e-6.
+[[nodiscard]] std::string float_refusal(const Scene& scene);
+
 // Throws std::invalid_argument when an override names an unknown kernel or a
-// thread count the kernel cannot use, or when dt exceeds the stability limit.
+// thread count the kernel cannot use, a precision other than double, float and
+// auto or one the requested kernel has no twin in, or when dt exceeds the
+// stability limit.
 [[nodiscard]] Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks,
                              const PlanRequest& request);
 

@@ -25,6 +25,9 @@ struct Scene {
   std::string output;          // output folder, relative to the working directory
   std::optional<std::string> kernel;  // requested; empty = the planner chooses
   std::optional<int> threads;         // requested; empty = the planner chooses
+  // Of the pair arithmetic: "double" (the default), "float" or "auto" (the
+  // planner chooses; plan.hpp states the rule).
+  std::string precision = "double";
   std::string source;          // the file's text, copied into the output folder
 };
 
