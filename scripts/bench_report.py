@@ -51,8 +51,12 @@ def features(source, out_dir):
         "",
         f"git {data['context'].get('git_revision')}; {data['context'].get('compiler')}. Medians; phi = 0.5, "
         "T_n/T_r = 0.3, shear rate 1e-2 / T_n, dt = T_n/50, 1 thread. `model` and `shear` compare force-only "
-        "evaluation at the same positions (the code alone); `sampling` runs the whole harness step; "
-        "`neighbours_N108` compares neighbour search strategies at N = 108 (full step).",
+        "evaluation at the same positions (the code alone); `shear` runs the unsheared box with the mean flow "
+        "taken out of the velocities, and `unsheared_via_sheared_code` is that box at a shear rate of 1e-200 / T_n "
+        "(the same numbers, but through a kernel's Lees-Edwards code: against `unsheared`, the cost of that code "
+        "alone; soa, simd, simd-float, aos and the oracle have an unsheared instantiation, cells-coloured does not); "
+        "`sampling` runs the whole harness step; `neighbours_N108` compares neighbour search strategies at N = 108 "
+        "(full step).",
         "",
         "| feature | kernel | N | variant | particle-steps/s | relative to the first |",
         "|---|---|---|---|---|---|",

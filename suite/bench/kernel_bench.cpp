@@ -157,9 +157,10 @@ void run_feature(benchmark::State& state, const FeatureCase& c) {
   scene.steps = std::numeric_limits<std::uint64_t>::max() / 2;
   scene.sample_every = c.sample_every;
   SystemState start = presheared_state(c.particles, phi);
-  if (c.shear_rate == 0.0 && !c.force_only) {
+  if (c.shear_rate < kShearRate) {
     // Without shear the box is plain periodic: keep only the velocities relative
-    // to the mean flow, or the mean flow itself would collide across the boundary.
+    // to the mean flow, or the mean flow itself would collide across the
+    // boundary (force-only: the positions, and so the list, stay the same).
     for (std::size_t i = 0; i < start.size(); ++i) start.velocity[i].x() -= kShearRate * start.position[i].z();
   }
   if (c.sample_every == 0) {
@@ -189,14 +190,24 @@ void run_feature(benchmark::State& state, const FeatureCase& c) {
 }
 
 std::vector<FeatureCase> feature_cases() {
+  // Shear is compared at N ~ 1e4, where the pair loop (the only code the
+  // unsheared instantiation changes) dominates and the list outgrows L2. The
+  // third variant is the unsheared box with a shear rate so small (1e-200 / T_n:
+  // offsets below 1e-190 a, far below the round-off of any position) that the
+  // physics is the same, but a kernel takes its Lees-Edwards code: against
+  // `unsheared`, the cost of that code alone.
+  constexpr std::size_t kShearParticles = 10976;
+  constexpr double kNegligibleShearRate = 1e-200;
   std::vector<FeatureCase> cases;
   for (const KernelInfo& info : registered_kernels()) {
     const std::string k(info.name);
     if (info.make(bench_scene(2048, 0.5, k, 1).kernel_setup())->supports_force_only()) {
       cases.push_back({"model", "series", k, 2048, ContactModel::series, kShearRate, 0, 0.3, true});
       cases.push_back({"model", "parallel", k, 2048, ContactModel::parallel, kShearRate, 0, 0.3, true});
-      cases.push_back({"shear", "sheared", k, 2048, ContactModel::series, kShearRate, 0, 0.3, true});
-      cases.push_back({"shear", "unsheared", k, 2048, ContactModel::series, 0.0, 0, 0.3, true});
+      cases.push_back({"shear", "sheared", k, kShearParticles, ContactModel::series, kShearRate, 0, 0.3, true});
+      cases.push_back({"shear", "unsheared", k, kShearParticles, ContactModel::series, 0.0, 0, 0.3, true});
+      cases.push_back({"shear", "unsheared_via_sheared_code", k, kShearParticles, ContactModel::series,
+                       kNegligibleShearRate, 0, 0.3, true});
     }
     cases.push_back({"sampling", "every_step", k, 2048, ContactModel::series, kShearRate, 1});
     cases.push_back({"sampling", "every_100", k, 2048, ContactModel::series, kShearRate, 100});
