@@ -113,12 +113,15 @@ class AosKernel {
   static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
 
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  // F is a physics/features.hpp Features<Model, Sheared, Sampled> and Events
+  // the contact events, chosen once per step (law_dispatch.hpp): an unsheared
+  // box's pair loop has no Lees-Edwards image work.
+  template <class F, ContactEvents Events>
   StepSample step_with();
-  template <ContactModel Model, ContactEvents Events>
+  template <class F, ContactEvents Events>
   void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
-  template <ContactModel Model, ContactEvents Events, bool Sample>
+  template <class F, ContactEvents Events>
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);

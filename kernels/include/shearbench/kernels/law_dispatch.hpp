@@ -26,4 +26,17 @@ decltype(auto) with_contact_law(const KernelSetup& setup, F&& f) {
   return f.template operator()<ContactModel::series, ContactEvents::touch>();
 }
 
+// The same with the shear as a third argument: f.template operator()<Model,
+// Events, Sheared>(), Sheared = (the box is sheared), so that an unsheared box
+// runs a pair loop without Lees-Edwards images.
+template <class F>
+decltype(auto) with_contact_law_and_shear(const KernelSetup& setup, F&& f) {
+  auto with_shear = [&]<bool Sheared>() -> decltype(auto) {
+    return with_contact_law(setup, [&]<ContactModel Model, ContactEvents Events>() -> decltype(auto) {
+      return f.template operator()<Model, Events, Sheared>();
+    });
+  };
+  return setup.box.shear_rate != 0.0 ? with_shear.template operator()<true>() : with_shear.template operator()<false>();
+}
+
 }  // namespace shearbench
