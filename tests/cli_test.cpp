@@ -52,7 +52,7 @@ class CommandLineRejects : public ::testing::TestWithParam<BadInput> {};
 TEST_P(CommandLineRejects, ExitsNonZeroNamingTheValueAndWritesNothing) {
   const auto out = scratch("bad");
   const Outcome outcome = run(GetParam().arguments + " --out " + out.string());
-  EXPECT_NE(outcome.status, 0) << outcome.output;
+  EXPECT_EQ(outcome.status, 2) << outcome.output;
   EXPECT_NE(outcome.output.find(GetParam().expected), std::string::npos) << outcome.output;
   EXPECT_FALSE(std::filesystem::exists(out)) << "wrote " << out;
 }
@@ -127,7 +127,7 @@ TEST(CommandLine, CollideRejectsBadValues) {
                               BadInput{"accuracy --ratios 0.6", "ratio T_n/T_r = 0.6"},
                               BadInput{"accuracy --steps 0.2", "dt = 0.2"}}) {
     const Outcome outcome = run(bad.arguments);
-    EXPECT_NE(outcome.status, 0) << bad.arguments;
+    EXPECT_EQ(outcome.status, 2) << bad.arguments;
     EXPECT_NE(outcome.output.find(bad.expected), std::string::npos) << bad.arguments << "\n" << outcome.output;
   }
 }

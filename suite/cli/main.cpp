@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error);
+    // app.exit prints the message (or the help); a bad option is bad input,
+    // status 2 like every other, whatever CLI11's own code for it.
+    return app.exit(error) == 0 ? 0 : 2;
   } catch (const std::invalid_argument& error) {
     fmt::print(stderr, "shearbench: error: {}\n", error.what());
     return 2;
