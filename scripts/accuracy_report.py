@@ -72,10 +72,10 @@ def precision_of(kernel):
 def main(out_dir):
     errors = read_errors(os.path.join(out_dir, "accuracy_by_step.csv"))
     data, costs = read_costs(os.path.join(out_dir, "scheme_costs.json"))
-    kernels = []
-    for kernel, _ in costs:
-        if kernel not in kernels:
-            kernels.append(kernel)
+    # The registry's order (shearbench kernels); the JSON's order is shuffled by random interleaving.
+    registry_order = ["oracle", "aos", "cells-coloured", "soa", "simd", "simd-float"]
+    kernels = sorted({kernel for kernel, _ in costs},
+                     key=lambda k: (registry_order.index(k) if k in registry_order else len(registry_order), k))
 
     choices = []  # (kernel, scheme, precision, dt, error, cost)
     for (kernel, scheme), rate in costs.items():

@@ -42,7 +42,8 @@ fi
 # kernel; then the Pareto table and plots, and the summary printed last.
 "$shearbench" accuracy --out results
 "$shearbench" accuracy --shear --out results --n 2000 --strain 40
-build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true \
+  --benchmark_report_aggregates_only=true \
   --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
 mv results/scheme_costs.json.tmp results/scheme_costs.json
 python3 scripts/accuracy_report.py results

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
@@ -316,10 +317,12 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
 // passing the geometry through memory between the passes avoids whole-vector
 // reads of just-written Eigen temporaries, which stall on store forwarding
 // (measured: 4.2e6 -> 6.9e6 particle-steps/s on one core at N = 10976).
-template <ContactModel Model, bool Sample>
+template <class F>
 void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                                         std::uint32_t count, double offset, UnitScratch& unit,
                                         ThreadScratch& scratch) {
+  constexpr ContactModel Model = F::model;
+  constexpr bool Sample = F::sampled;
   const ContactUpdate<Model> update = contact_update<Model>();
   const LeesEdwardsBox box = setup_.box;
   const double dt = setup_.dt;
@@ -340,7 +343,7 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   std::uint32_t kept = 0;
   for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
-    const Separation sep = minimum_image(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
+    const Separation sep = nearest_image<F::sheared>(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
     const double dx = sep.vector.x(), dy = sep.vector.y(), dz = sep.vector.z();
     PairGeometry& g = geometry[c];
     g.separation.x() = dx;
@@ -354,7 +357,8 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     const std::uint32_t c = kept_slots[k];
     const std::uint32_t i = first[c], j = second[c];
     PairGeometry& g = geometry[c];
-    const Vec3 dv = image_relative_velocity(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), g.image_z);
+    const Vec3 dv =
+        relative_velocity<F::sheared>(box, Vec3(pvx[i], pvy[i], pvz[i]), Vec3(pvx[j], pvy[j], pvz[j]), g.image_z);
     g.relative_velocity.x() = dv.x();
     g.relative_velocity.y() = dv.y();
     g.relative_velocity.z() = dv.z();
@@ -585,13 +589,14 @@ void ColouredCellKernel::build_unit_pairs(std::uint32_t base, double build_offse
   unit.second.assign(scratch.second.begin(), scratch.second.begin() + pairs);
 }
 
-template <ContactModel Model, bool Sample>
+template <class F>
 void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
+  constexpr bool Sample = F::sampled;
   UnitScratch& unit = units_[base];
   unit.contacts = 0;
   unit.overflow.clear();
   if constexpr (Sample) unit.sample.contact_virial.setZero();
-  evaluate_pairs<Model, Sample>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
+  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
                                 offset, unit, scratch);
 }
 
@@ -660,7 +665,7 @@ void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
 
 // Every colour in turn, this thread's run of its bases, a barrier after each
 // colour. Called by every thread of the team.
-template <ContactModel Model, bool Sample>
+template <class F>
 void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch) {
   const auto& colours = grid_.colours();
   const int threads = setup_.threads;
@@ -668,7 +673,7 @@ void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScrat
     const std::vector<std::uint32_t>& rows = colours[c];
     const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
     for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-      process_unit<Model, Sample>(rows[k], offset, scratch);
+      process_unit<F>(rows[k], offset, scratch);
     }
 #pragma omp barrier
   }
@@ -693,8 +698,9 @@ std::uint64_t ColouredCellKernel::finish_evaluation() {
   return contacts;
 }
 
-template <ContactModel Model, bool Sample>
+template <class F>
 StepSample ColouredCellKernel::step_with() {
+  constexpr bool Sample = F::sampled;
   const int threads = setup_.threads;
   const std::size_t blocks = block_samples_.size();
   renumber_stamps_if_needed();
@@ -718,7 +724,7 @@ StepSample ColouredCellKernel::step_with() {
       rebuild(thread, threads, offset);
       build_pairs(thread, scratch);
     }
-    evaluate_colours<Model, Sample>(thread, offset, scratch);
+    evaluate_colours<F>(thread, offset, scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
@@ -745,7 +751,7 @@ StepSample ColouredCellKernel::step_with() {
 
 // The contact pass of a step at the current positions: forces zeroed (as
 // kick_drift leaves them), the same colours, units and pair order.
-template <ContactModel Model>
+template <class F>
 void ColouredCellKernel::forces_with() {
   renumber_stamps_if_needed();
   std::fill(fx_.begin(), fx_.end(), 0.0);
@@ -755,24 +761,18 @@ void ColouredCellKernel::forces_with() {
 #pragma omp parallel num_threads(setup_.threads)
   {
     const int thread = omp_get_thread_num();
-    evaluate_colours<Model, false>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
+    evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
   }
   finish_evaluation();
 }
 
 void ColouredCellKernel::evaluate_forces() {
-  if (setup_.model == ContactModel::series) {
-    forces_with<ContactModel::series>();
-  } else {
-    forces_with<ContactModel::parallel>();
-  }
+  with_features(setup_.model, setup_.box.shear_rate != 0.0, false, [&]<class F>() { forces_with<F>(); });
 }
 
 StepSample ColouredCellKernel::step(bool sample) {
-  if (setup_.model == ContactModel::series) {
-    return sample ? step_with<ContactModel::series, true>() : step_with<ContactModel::series, false>();
-  }
-  return sample ? step_with<ContactModel::parallel, true>() : step_with<ContactModel::parallel, false>();
+  return with_features(setup_.model, setup_.box.shear_rate != 0.0, sample,
+                       [&]<class F>() { return step_with<F>(); });
 }
 
 }  // namespace shearbench

@@ -155,11 +155,13 @@ class ColouredCellKernel {
 
   static constexpr std::size_t kBlock = 256;  // slots per sampling block
 
-  template <ContactModel Model, bool Sample>
+  // F is a physics/features.hpp Features<Model, Sheared, Sampled>, chosen once
+  // per step: an unsheared box's pair loop has no Lees-Edwards image work.
+  template <class F>
   StepSample step_with();
-  template <ContactModel Model>
+  template <class F>
   void forces_with();
-  template <ContactModel Model, bool Sample>
+  template <class F>
   void evaluate_colours(int thread, double offset, ThreadScratch& scratch);
   std::uint64_t finish_evaluation();
   void renumber_stamps_if_needed();
@@ -168,9 +170,9 @@ class ColouredCellKernel {
   void rebuild(int thread, int threads, double offset);
   void build_pairs(int thread, ThreadScratch& scratch);
   void build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch);
-  template <ContactModel Model, bool Sample>
+  template <class F>
   void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
-  template <ContactModel Model, bool Sample>
+  template <class F>
   void evaluate_pairs(const std::uint32_t* first, const std::uint32_t* second, std::uint32_t count, double offset,
                       UnitScratch& unit, ThreadScratch& scratch);
   void sample_block(std::size_t block);
