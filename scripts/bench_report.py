@@ -54,7 +54,7 @@ def features(source, out_dir):
         "evaluation at the same positions (the code alone); `shear` runs the unsheared box with the mean flow "
         "taken out of the velocities, and `unsheared_via_sheared_code` is that box at a shear rate of 1e-200 / T_n "
         "(the same numbers, but through a kernel's Lees-Edwards code: against `unsheared`, the cost of that code "
-        "alone; every kernel has an unsheared instantiation (cells-coloured since git after d7fd97f)); "
+        "alone; every kernel has an unsheared instantiation); "
         "`sampling` runs the whole harness step; `neighbours_N108` compares neighbour search strategies at N = 108 "
         "(full step).",
         "",

@@ -22,7 +22,7 @@ gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/benchmarks.gp
 
 # The cost of each feature on and off, and the planner's choices on the shipped
 # scenes against the measured alternatives.
-build/release/suite/bench/shearbench_bench --features --benchmark_repetitions=3 \
+build/release/suite/bench/shearbench_bench --features --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
   --benchmark_report_aggregates_only=true --benchmark_out=results/feature_costs.json.tmp --benchmark_out_format=json
 mv results/feature_costs.json.tmp results/feature_costs.json
 python3 scripts/bench_report.py --features results/feature_costs.json results
@@ -41,7 +41,7 @@ fi
 # mean stresses against a converged reference; the cost of each scheme on each
 # kernel; then the Pareto table and plots, and the summary printed last.
 "$shearbench" accuracy --out results
-"$shearbench" accuracy --shear --out results --n 2000 --strain 40
+"$shearbench" accuracy --shear --out results --n 2000 --phi 0.3 --strain 60
 build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true \
   --benchmark_report_aggregates_only=true \
   --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
