@@ -61,7 +61,11 @@ def features(source, out_dir):
         "| feature | kernel | N | variant | particle-steps/s | relative to the first |",
         "|---|---|---|---|---|---|",
     ]
+    # The baseline first whatever order the runs came in (random interleaving shuffles them).
+    order = ["series", "parallel", "sheared", "unsheared", "unsheared_via_sheared_code", "every_step", "every_100",
+             "all_pairs_every_step", "all_pairs_list", "list"]
     for (feature, kernel, n), variants in sorted(groups.items()):
+        variants.sort(key=lambda v: order.index(v[0]) if v[0] in order else len(order))
         base = variants[0][1]
         for variant, rate in variants:
             lines.append(f"| {feature} | {kernel} | {n.split('=')[1]} | {variant} | {rate:.3e} | {rate / base:.2f} |")
