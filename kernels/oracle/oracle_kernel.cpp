@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <shearbench/kernels/law_dispatch.hpp>
 #include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
@@ -105,14 +106,11 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
 }
 
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  with_features(setup_.model, setup_.box.shear_rate != 0.0, sample != nullptr, [&]<class Features>() {
-    switch (setup_.scheme.events) {
-      case ContactEvents::step:
-        return evaluate_contacts<Features, ContactEvents::step>(offset, sample);
-      case ContactEvents::touch:
-        return evaluate_contacts<Features, ContactEvents::touch>(offset, sample);
-      case ContactEvents::corrected:
-        return evaluate_contacts<Features, ContactEvents::corrected>(offset, sample);
+  with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
+    if (sample != nullptr) {
+      evaluate_contacts<Features<Model, Sheared, true>, Events>(offset, sample);
+    } else {
+      evaluate_contacts<Features<Model, Sheared, false>, Events>(offset, sample);
     }
   });
 }
