@@ -3,9 +3,9 @@
 
 Usage: scripts/accuracy_report.py results/
 
-Joins results/accuracy_by_step.csv (`shearbench accuracy`: worst relative e
-error over T_n/T_r in [0, 0.5] and random touch phases, per scheme, precision
-and dt) with results/scheme_costs.json (`shearbench_bench --schemes`: full-step
+Joins results/accuracy_by_step.csv and accuracy_step_orders.csv (`shearbench
+accuracy`: worst relative e error over T_n/T_r in [0, 0.5] and random touch
+phases, per scheme, precision and dt, and its fitted order) with results/scheme_costs.json (`shearbench_bench --schemes`: full-step
 particle-steps/s of every kernel and scheme it implements, N = 10976,
 phi = 0.6, one thread, dt = T_n/50). Writes results/accuracy_pareto.csv (every
 choice with its cost and whether it is on its kernel's Pareto front),
@@ -30,18 +30,16 @@ TARGETS = (1e-2, 1e-3, 1e-4)
 PLAIN = "exp-touch"
 GOAL_SCHEME = "exp-event"
 GOAL_DT = 0.02
-FIT_LARGEST_DT = 0.05
 
 
-def slope(points):
-    """Least-squares slope of log error against log dt."""
-    xs = [math.log(dt) for dt, e in points]
-    ys = [math.log(e) for dt, e in points]
-    n = len(xs)
-    sx, sy = sum(xs), sum(ys)
-    sxx = sum(x * x for x in xs)
-    sxy = sum(x * y for x, y in zip(xs, ys))
-    return (n * sxy - sx * sy) / (n * sxx - sx * sx)
+def read_orders(path):
+    """(scheme, precision) -> observed order of the worst e error, as `shearbench accuracy` fitted it."""
+    orders = {}
+    with open(path) as f:
+        f.readline()
+        for scheme, precision, order in csv.reader(f):
+            orders[(scheme, precision)] = float(order)
+    return orders
 
 
 def read_errors(path):
@@ -71,6 +69,7 @@ def precision_of(kernel):
 
 def main(out_dir):
     errors = read_errors(os.path.join(out_dir, "accuracy_by_step.csv"))
+    orders = read_orders(os.path.join(out_dir, "accuracy_step_orders.csv"))
     data, costs = read_costs(os.path.join(out_dir, "scheme_costs.json"))
     # The registry's order (shearbench kernels); the JSON's order is shuffled by random interleaving.
     registry_order = ["oracle", "aos", "cells-coloured", "soa", "simd", "simd-float"]
@@ -115,10 +114,9 @@ def main(out_dir):
     for scheme in sorted({s for s, _ in errors}):
         cells = []
         for precision in ("double", "float"):
-            row = errors.get((scheme, precision), {})
-            fit = [(dt, e) for dt, e in row.items() if dt <= FIT_LARGEST_DT and e > 0]
-            at = row.get(GOAL_DT)
-            cells += [f"{at:.2e}" if at is not None else "-", f"{slope(fit):.2f}" if len(fit) >= 3 else "-"]
+            at = errors.get((scheme, precision), {}).get(GOAL_DT)
+            order = orders.get((scheme, precision), math.nan)
+            cells += [f"{at:.2e}" if at is not None else "-", "-" if math.isnan(order) else f"{order:.2f}"]
         md.append(f"| {scheme} | " + " | ".join(cells) + " |")
     md += [
         "",
@@ -156,9 +154,8 @@ def main(out_dir):
         summary.append(f"  {kernel:<15} " + "; ".join(f"<= {t:g}: {cell}" for t, cell in zip(TARGETS, cells)))
 
     goal = errors.get((GOAL_SCHEME, "double"), {})
-    goal_fit = [(dt, e) for dt, e in goal.items() if dt <= FIT_LARGEST_DT]
     goal_line = (f"goal ({GOAL_SCHEME}, double): worst e error at dt = T_n/50 = {goal.get(GOAL_DT, math.nan):.2e} "
-                 f"(target <= 1e-3), observed order {slope(goal_fit):.2f} (target 2), cost "
+                 f"(target <= 1e-3), observed order {orders[(GOAL_SCHEME, 'double')]:.2f} (target 2), cost "
                  + ", ".join(f"{k} {costs[(k, PLAIN)] / costs[(k, GOAL_SCHEME)]:.2f}x"
                              for k in kernels if (k, GOAL_SCHEME) in costs and (k, PLAIN) in costs)
                  + " the plain scheme's (target <= 1.2x)")

@@ -180,6 +180,7 @@ void add_accuracy_command(CLI::App& app) {
         "scheme,precision,dt,restitution_error_worst,restitution_error_mean_worst_ratio,contact_time_error_worst"
         "  # over T_n/T_r in [0, {}] and all phases\n",
         options->goal_ratio);
+    std::string step_orders = "scheme,precision,restitution_order_worst  # of the worst e error over the ratios\n";
     std::string summary;
     for (const auto& [key, row] : by_step) {
       std::vector<std::pair<double, double>> e_worst;
@@ -189,12 +190,14 @@ void add_accuracy_command(CLI::App& app) {
         e_worst.emplace_back(dt, p.restitution_error_worst);
       }
       const auto& [scheme, precision] = key;
+      const double order = fitted_order(e_worst, precision);
+      step_orders += fmt::format("{},{},{}\n", scheme, precision, format_order(order));
       const auto at50 = row.find(0.02);
       summary += fmt::format("  {:<12} {:<7} worst e error at dt = T_n/50: {:>9}   order of the worst e error {:>6}\n",
                              scheme, precision,
                              at50 == row.end() ? std::string("-")
                                                : fmt::format("{:.2e}", at50->second.restitution_error_worst),
-                             format_order(fitted_order(e_worst, precision)));
+                             format_order(order));
     }
 
     const std::filesystem::path dir = options->out;
@@ -202,6 +205,7 @@ void add_accuracy_command(CLI::App& app) {
     write_file_atomically(dir / "accuracy_collisions.csv", table);
     write_file_atomically(dir / "accuracy_orders.csv", orders);
     write_file_atomically(dir / "accuracy_by_step.csv", steps);
+    write_file_atomically(dir / "accuracy_step_orders.csv", step_orders);
     fmt::print("binary collisions, {} phases a point, T_n/T_r in [0, {}], orders fitted over dt <= {} T_n:\n{}",
                options->grid.phases, options->goal_ratio, kFitLargestStep, summary);
   });
