@@ -43,15 +43,6 @@ if(SHEARBENCH_TSAN)
   target_link_options(shearbench_options INTERFACE -fsanitize=thread)
 endif()
 
-# Build facts recorded in every output (git revision, compiler, flags).
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE SHEARBENCH_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT SHEARBENCH_GIT_REVISION)
-  set(SHEARBENCH_GIT_REVISION "unknown")
-endif()
-
 add_subdirectory(reference)
 add_subdirectory(kernels)
 add_subdirectory(suite)

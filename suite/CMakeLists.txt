@@ -28,5 +28,6 @@ target_link_libraries(shearbench_suite PUBLIC shearbench_kernels shearbench_refe
                                        PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
                                        PRIVATE shearbench_options)
 
+add_subdirectory(build_info)
 add_subdirectory(cli)
 add_subdirectory(bench)

@@ -219,7 +219,8 @@ INSTANTIATE_TEST_SUITE_P(
             "phi = 0.7405 is out of range: it must be in \\(0, 0.74048\\]"},
         Row{"phi_help_agrees", "shear --help", 0, "Volume fraction, in \\(0, 0.74048\\]"},
         Row{"version", "--version", 0,
-            "shearbench [0-9]+\\.[0-9]+\\.[0-9]+\\ngit revision [0-9a-f]+\\nbuild type [A-Za-z]+\\ncompiler .*\\nflags "
+            "shearbench [0-9]+\\.[0-9]+\\.[0-9]+\\ngit revision ([0-9a-f]{12}(-modified)?|unknown)\\nbuild type "
+            "[A-Za-z]+\\ncompiler .*\\nflags "
             ".*-W"},
         Row{"default_kernel_is_planned", "shear --n 32 --phi 0.3 --packing-sweeps 10 --steps 20", 0,
             "kernel [a-z-]+ on [0-9] thread\\(s\\), the planner's choice"},

@@ -1,8 +1,7 @@
 find_package(benchmark REQUIRED)
 add_executable(shearbench_bench kernel_bench.cpp)
-target_link_libraries(shearbench_bench PRIVATE shearbench_suite benchmark::benchmark shearbench_options)
-target_compile_definitions(shearbench_bench PRIVATE SHEARBENCH_GIT_REVISION="${SHEARBENCH_GIT_REVISION}"
-                                                    SHEARBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
+target_link_libraries(shearbench_bench PRIVATE shearbench_suite shearbench_build_info benchmark::benchmark shearbench_options)
+target_compile_definitions(shearbench_bench PRIVATE SHEARBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
 
 # Race-avoidance variants of the contact pass's force accumulation: header-only,
 # for the benchmarks and their test (tests/kernel_race_test.cpp), not part of any kernel.
@@ -13,6 +12,5 @@ target_link_libraries(shearbench_race_variants INTERFACE shearbench_physics Open
 # The race-avoidance variants side by side; checks every variant against the
 # serial reference before timing.
 add_executable(shearbench_race_bench race_bench.cpp)
-target_link_libraries(shearbench_race_bench PRIVATE shearbench_suite shearbench_race_variants benchmark::benchmark
+target_link_libraries(shearbench_race_bench PRIVATE shearbench_suite shearbench_build_info shearbench_race_variants benchmark::benchmark
                                                     shearbench_options)
-target_compile_definitions(shearbench_race_bench PRIVATE SHEARBENCH_GIT_REVISION="${SHEARBENCH_GIT_REVISION}")

@@ -22,6 +22,7 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/shear_run.hpp>
@@ -261,7 +262,7 @@ int main(int argc, char** argv) {
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::AddCustomContext("git_revision", SHEARBENCH_GIT_REVISION);
+  benchmark::AddCustomContext("git_revision", shearbench::git_revision());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
   benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
   const char* bind = std::getenv("OMP_PROC_BIND");

@@ -27,6 +27,7 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
@@ -134,7 +135,7 @@ int main(int argc, char** argv) {
   static const ContactScene scene = contact_scene(flags.particles, flags.phi);
   if (!verify(scene)) return 1;
   if (flags.verify_only) return 0;
-  benchmark::AddCustomContext("git_revision", SHEARBENCH_GIT_REVISION);
+  benchmark::AddCustomContext("git_revision", shearbench::git_revision());
   benchmark::AddCustomContext(
       "scene", fmt::format("N = {}, phi = {}, {} contacts, sheared 1000 steps (kernel_bench scene)", scene.particles(),
                            flags.phi, scene.contacts()));

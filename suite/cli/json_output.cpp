@@ -1,5 +1,7 @@
 #include "json_output.hpp"
 
+#include <shearbench/build_info/git_revision.hpp>
+
 namespace shearbench::cli {
 
 nlohmann::json tensor_json(const Mat3& t) {
@@ -27,7 +29,7 @@ nlohmann::json outcome_json(const std::optional<double>& contact_time, double re
 }
 
 nlohmann::json build_json() {
-  return {{"git_revision", SHEARBENCH_GIT_REVISION},
+  return {{"git_revision", shearbench::git_revision()},
           {"compiler", std::string("g++ ") + __VERSION__},
           {"build_type", SHEARBENCH_BUILD_TYPE},
           {"flags", SHEARBENCH_CXX_FLAGS}};

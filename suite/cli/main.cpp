@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include <shearbench/build_info/git_revision.hpp>
+
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
   app.set_version_flag(
       "--version",
       fmt::format("shearbench {}\ngit revision {}\nbuild type {}\ncompiler g++ {}\nflags {}", SHEARBENCH_VERSION,
-                  SHEARBENCH_GIT_REVISION, SHEARBENCH_BUILD_TYPE, __VERSION__, SHEARBENCH_CXX_FLAGS),
+                  shearbench::git_revision(), SHEARBENCH_BUILD_TYPE, __VERSION__, SHEARBENCH_CXX_FLAGS),
       "Print the version, git revision and build flags, and exit");
   app.require_subcommand(1);
   app.fallthrough(false);
