@@ -82,6 +82,67 @@ TEST(RheologyStudy, BadStudyFilesAreRefusedNamingTheKeyAndTheRange) {
   EXPECT_NE(refusal(study_text("[study]\nvolume_fractions = [0.3\n")).find("tiny.toml:2"), std::string::npos);
 }
 
+// time_steps, schemes and kernels span more of the grid: each point gets its
+// own dt (with steps and sampling from the strain budget), scheme and pinned
+// kernel, and an id suffix only for the axes that list more than one value.
+TEST(RheologyStudy, TimeStepsSchemesAndKernelsSpanTheGridWithSuffixesOnlyForListedAxes) {
+  const std::string axes =
+      "[study]\nvolume_fractions = [0.3]\nshear_rates = [0.02]\nseeds = [1, 2]\nstrain = 0.4\nwindow_strain = 0.1\n"
+      "time_steps = [0.04, 0.02]\nschemes = [\"exp-touch\", \"exp-event\"]\nkernels = [\"soa\", \"simd-float\"]\n";
+  const RheologyStudy study = parse_rheology_study(study_text(axes), "tiny.toml");
+  ASSERT_EQ(study.points.size(), 2u * 2u * 2u * 2u);
+  const RheologyPoint& first = study.points.front();
+  EXPECT_EQ(first.id, "phi0.3-e0.8-g0.02-s1-dt0.04-exp-touch-soa");
+  EXPECT_EQ(first.scene.dt, 0.04);
+  EXPECT_EQ(first.scene.steps, 500u);  // 0.4 / (0.02 x 0.04)
+  EXPECT_EQ(first.scene.kernel, "soa");
+  EXPECT_EQ(first.scene.scheme, kPlainScheme);
+  const RheologyPoint& last = study.points.back();
+  EXPECT_EQ(last.id, "phi0.3-e0.8-g0.02-s2-dt0.02-exp-event-simd-float");
+  EXPECT_EQ(last.scene.dt, 0.02);
+  EXPECT_EQ(last.scene.steps, 1000u);
+  EXPECT_EQ(last.scene.kernel, "simd-float");
+  EXPECT_EQ(last.scene.scheme, parse_contact_scheme("exp-event"));
+
+  // One value per axis: no suffix, the value still applied; study.kernels
+  // stands in for run.kernel.
+  const RheologyStudy single =
+      parse_rheology_study(study_text("[study]\nvolume_fractions = [0.3]\nshear_rates = [0.02]\nstrain = "
+                                      "0.4\nwindow_strain = 0.1\ntime_steps = [0.01]\n"
+                                      "schemes = [\"exp-event\"]\nkernels = [\"simd\"]\n",
+                                      ""),
+                           "tiny.toml");
+  ASSERT_EQ(single.points.size(), 1u);
+  EXPECT_EQ(single.points[0].id, "phi0.3-e0.8-g0.02-s1");
+  EXPECT_EQ(single.points[0].scene.dt, 0.01);
+  EXPECT_EQ(single.points[0].scene.kernel, "simd");
+  EXPECT_EQ(single.points[0].scene.scheme, parse_contact_scheme("exp-event"));
+}
+
+TEST(RheologyStudy, BadTimeStepsSchemesAndKernelsAreRefusedNamingTheValueAndTheAllowed) {
+  const std::string base =
+      "[study]\nvolume_fractions = [0.3]\nshear_rates = [0.02]\nstrain = 0.4\nwindow_strain = 0.1\n";
+  const std::string scheme = refusal(study_text(base + "schemes = [\"exp-touch\", \"rk4\"]\n"));
+  EXPECT_NE(scheme.find("tiny.toml: study.schemes = \"rk4\" is unknown"), std::string::npos) << scheme;
+  EXPECT_NE(scheme.find("exp-event"), std::string::npos) << scheme;
+  const std::string kernel = refusal(study_text(base + "kernels = [\"gpu\"]\n"));
+  EXPECT_NE(kernel.find("study.kernels = \"gpu\" is unknown"), std::string::npos) << kernel;
+  EXPECT_NE(kernel.find("simd-float"), std::string::npos) << kernel;
+  EXPECT_NE(refusal(study_text(base + "kernels = [1]\n")).find("not a string"), std::string::npos);
+  EXPECT_NE(refusal(study_text(base + "schemes = []\n")).find("non-empty"), std::string::npos);
+  EXPECT_NE(refusal(study_text(base + "time_steps = [0.02, -0.01]\n")).find("study.time_steps = -0.01"),
+            std::string::npos);
+  // Every point still goes through validate(): a step past the stability
+  // limit, and a scheme the kernel does not implement, are refused by point.
+  const std::string unstable = refusal(study_text(base + "time_steps = [0.02, 1.5]\n"));
+  EXPECT_NE(unstable.find("point phi0.3-e0.8-g0.02-s1-dt1.5"), std::string::npos) << unstable;
+  const std::string events =
+      refusal(study_text(base + "schemes = [\"exp-event\"]\nkernels = [\"soa\", \"cells-coloured\"]\n"));
+  EXPECT_NE(events.find("point phi0.3-e0.8-g0.02-s1-cells-coloured"), std::string::npos) << events;
+  // Without run.kernel and without study.kernels the study is refused.
+  EXPECT_NE(refusal(study_text(base, "")).find("run.kernel"), std::string::npos);
+}
+
 std::string file_text(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::ostringstream text;

@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/physics/contact_scheme.hpp>
 #include <shearbench/reference/binary_collision.hpp>
 
 namespace shearbench {
@@ -68,6 +70,35 @@ std::vector<double> numbers(const toml::table& study, std::string_view key, cons
   return values;
 }
 
+// A non-empty array of strings, each one of `allowed` (listed in the message);
+// an absent key gives {}.
+std::vector<std::string> names(const toml::table& study, std::string_view key, const std::vector<std::string>& allowed,
+                               const std::string& origin) {
+  const toml::node* node = study.get(key);
+  if (!node) return {};
+  std::string listed;
+  for (const std::string& name : allowed) listed += (listed.empty() ? "" : ", ") + name;
+  const toml::array* array = node->as_array();
+  if (!array || array->empty()) {
+    throw std::invalid_argument(
+        fmt::format("{}: study.{} must be a non-empty array of names (allowed: {})", origin, key, listed));
+  }
+  std::vector<std::string> values;
+  for (const toml::node& element : *array) {
+    const auto value = element.value_exact<std::string>();
+    if (!value) {
+      throw std::invalid_argument(
+          fmt::format("{}: study.{} holds a value that is not a string (allowed: {})", origin, key, listed));
+    }
+    if (std::find(allowed.begin(), allowed.end(), *value) == allowed.end()) {
+      throw std::invalid_argument(
+          fmt::format("{}: study.{} = \"{}\" is unknown: choose one of {}", origin, key, *value, listed));
+    }
+    values.push_back(*value);
+  }
+  return values;
+}
+
 double number(const toml::table& study, std::string_view key, double fallback, const std::string& origin) {
   const toml::node* node = study.get(key);
   if (!node) return fallback;
@@ -80,6 +111,17 @@ std::string point_id(double phi, double e, double shear_rate, std::uint64_t seed
   return fmt::format("phi{:.4g}-e{:.4g}-g{:.4g}-s{}", phi, e, shear_rate, seed);
 }
 
+// The id's suffix for the axes that list more than one value, so that a study
+// without them keeps its ids (and folders).
+std::string variant_suffix(bool time_steps, double dt_over_time_unit, bool schemes, std::string_view scheme,
+                           bool kernels, std::string_view kernel) {
+  std::string suffix;
+  if (time_steps) suffix += fmt::format("-dt{:.4g}", dt_over_time_unit);
+  if (schemes) suffix += fmt::format("-{}", scheme);
+  if (kernels) suffix += fmt::format("-{}", kernel);
+  return suffix;
+}
+
 }  // namespace
 
 RheologyStudy parse_rheology_study(std::string_view text, const std::string& origin) {
@@ -88,11 +130,6 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
   const Scene base = parse_scene(split.scene, origin);
   if (base.kind != SceneKind::shear) {
     throw std::invalid_argument(fmt::format("{}: kind = \"collision\": a rheology study is of shear scenes", origin));
-  }
-  if (!base.kernel) {
-    throw std::invalid_argument(fmt::format(
-        "{}: missing key 'run.kernel': a study pins its kernel so that every point and every resume runs the same one",
-        origin));
   }
   toml::table root;
   try {
@@ -103,15 +140,31 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
         fmt::format("{}:{}:{}: {}", origin, where.line, where.column, std::string(error.description())));
   }
   const toml::table& study = *root["study"].as_table();
-  static const std::set<std::string_view> allowed{"volume_fractions", "restitutions",  "shear_rates",   "seeds",
-                                                  "strain",           "sample_strain", "window_strain", "snapshots"};
+  static const std::set<std::string_view> allowed{"volume_fractions", "restitutions",  "shear_rates", "seeds",
+                                                  "time_steps",       "schemes",       "kernels",     "strain",
+                                                  "sample_strain",    "window_strain", "snapshots"};
   for (const auto& [key, node] : study) {
     if (!allowed.contains(key.str())) {
       throw std::invalid_argument(fmt::format(
-          "{}: unknown key 'study.{}' (allowed here: volume_fractions, restitutions, shear_rates, seeds, strain, "
-          "sample_strain, window_strain, snapshots)",
+          "{}: unknown key 'study.{}' (allowed here: volume_fractions, restitutions, shear_rates, seeds, time_steps, "
+          "schemes, kernels, strain, sample_strain, window_strain, snapshots)",
           origin, key.str()));
     }
+  }
+  std::vector<std::string> scheme_names, kernel_names;
+  for (const NamedScheme& s : kContactSchemes) scheme_names.emplace_back(s.name);
+  for (const KernelInfo& k : registered_kernels()) kernel_names.emplace_back(k.name);
+  std::vector<std::string> schemes = names(study, "schemes", scheme_names, origin);
+  if (schemes.empty()) schemes.emplace_back(to_string(base.shear.scheme));
+  std::vector<std::string> kernels = names(study, "kernels", kernel_names, origin);
+  if (kernels.empty()) {
+    if (!base.kernel) {
+      throw std::invalid_argument(
+          fmt::format("{}: missing key 'run.kernel' (or study.kernels): a study pins its kernel so that every point "
+                      "and every resume runs the same one",
+                      origin));
+    }
+    kernels.push_back(base.shear.kernel);
   }
   const std::vector<double> fractions = numbers(study, "volume_fractions", origin, true);
   std::vector<double> rates = numbers(study, "shear_rates", origin, true);
@@ -120,6 +173,7 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
   std::sort(rates.begin(), rates.end());
   std::vector<double> restitutions = numbers(study, "restitutions", origin, false);
   std::vector<double> seed_values = numbers(study, "seeds", origin, false);
+  std::vector<double> time_steps = numbers(study, "time_steps", origin, false);
   const double strain = number(study, "strain", NAN, origin);
   const double sample_strain = number(study, "sample_strain", 0.01, origin);
   const double window_strain = number(study, "window_strain", 0.5, origin);
@@ -145,7 +199,12 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
     require(s >= 0 && s == std::floor(s) && s < 9.007199254740992e15, "seeds", s,
             "every seed must be a whole number from 0 to 2^53");
   }
+  for (const double dt : time_steps) {
+    require(std::isfinite(dt) && dt > 0.0, "time_steps", dt,
+            "every time step must be positive (the stability limit is checked per point)");
+  }
   if (seed_values.empty()) seed_values.push_back(static_cast<double>(base.shear.seed));
+  if (time_steps.empty()) time_steps.push_back(base.shear.dt);
 
   RheologyStudy result;
   result.name = base.name;
@@ -154,12 +213,31 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
   const ShearScene& scene0 = base.shear;
   const double time_unit = scene0.spring_time();
   std::set<std::string> ids;
+  // The innermost axes in one list (time step, scheme, kernel, then seed), so
+  // that a study without the first three runs its points as before.
+  struct Variant {
+    double dt;
+    std::string scheme;
+    std::string kernel;
+    double seed;
+  };
+  std::vector<Variant> variants;
+  for (const double dt : time_steps)
+    for (const std::string& scheme : schemes)
+      for (const std::string& kernel : kernels)
+        for (const double seed : seed_values) variants.push_back({dt, scheme, kernel, seed});
   for (const double phi : fractions) {
     for (std::size_t ei = 0; ei < std::max<std::size_t>(restitutions.size(), 1); ++ei) {
       for (const double rate : rates) {
-        for (const double seed : seed_values) {
+        for (const Variant& variant : variants) {
+          const double seed = variant.seed;
           RheologyPoint p;
           p.scene = scene0;
+          p.scene.dt = variant.dt;
+          p.scene.scheme = parse_contact_scheme(variant.scheme);
+          // The point's own kernel, pinned by the study file: every resume of
+          // its folder runs it.
+          p.scene.kernel = variant.kernel;
           p.scene.volume_fraction = phi;
           p.scene.shear_rate = rate;
           p.scene.seed = static_cast<std::uint64_t>(seed);
@@ -182,7 +260,9 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
           p.scene.sample_every = std::max<std::uint64_t>(1, std::llround(sample_strain / strain_per_step));
           p.window_steps = std::max<std::uint64_t>(1, std::llround(window_strain / strain_per_step));
           p.snapshot_every = std::max<std::uint64_t>(1, p.window_steps / static_cast<std::uint64_t>(snapshots));
-          p.id = point_id(phi, p.restitution, rate * time_unit, p.scene.seed);
+          p.id = point_id(phi, p.restitution, rate * time_unit, p.scene.seed) +
+                 variant_suffix(time_steps.size() > 1, variant.dt / time_unit, schemes.size() > 1, variant.scheme,
+                                kernels.size() > 1, variant.kernel);
           if (!ids.insert(p.id).second) {
             throw std::invalid_argument(fmt::format("{}: the grid holds point {} twice", origin, p.id));
           }

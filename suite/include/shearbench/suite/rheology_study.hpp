@@ -10,6 +10,9 @@
 //   restitutions     = [0.8, 0.6]       binary e, through the analytic curve (default: the scene's contact)
 //   shear_rates      = [1.25e-3]        flow.shear_rate of each point [1 / time unit], non-zero
 //   seeds            = [1, 2]           run.seed of each point (default: the scene's)
+//   time_steps       = [0.04, 0.02]     time.dt of each point [time unit] (default: the scene's)
+//   schemes          = ["exp-touch"]    contact scheme of each point (contact_scheme.hpp; default: exp-touch)
+//   kernels          = ["soa"]          registered kernel of each point (default: run.kernel)
 //   strain           = 20.0             strain budget gamma t of every point (> 0)
 //   sample_strain    = 0.01             strain between stress samples (default 0.01)
 //   window_strain    = 0.5              strain per velocity-profile and order window (default 0.5)
@@ -17,8 +20,11 @@
 //
 // time.steps, time.warmup_steps and sampling.stress_every of the scene are set
 // per point from these (the transient is cut from the data, not assumed), and
-// run.kernel must be given so that every point, and every resume, runs the
-// same kernel. Units: those of the scene file.
+// run.kernel (or study.kernels) must be given so that every point, and every
+// resume, runs the kernel the file names for it. A point's id is
+// phi-e-gamma-seed, with a suffix -dt<dt/T_n>, -<scheme>, -<kernel> for each of
+// time_steps, schemes and kernels that lists more than one value (so a study
+// without them keeps its ids and folders). Units: those of the scene file.
 
 #include <cstdint>
 #include <filesystem>
@@ -32,7 +38,7 @@ namespace shearbench {
 
 struct RheologyPoint {
   std::string id;                    // folder name, e.g. "phi0.463-e0.8-g0.0025-s1"
-  ShearScene scene;                  // steps, sample_every, seed, phi, law and shear rate set
+  ShearScene scene;                  // steps, sample_every, seed, phi, law, shear rate, dt, scheme, kernel set
   double restitution = 0;            // the e asked for (its ratio is in scene.law)
   double strain = 0;                 // budget
   std::uint64_t window_steps = 0;    // steps per profile/order window
