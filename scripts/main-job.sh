@@ -55,4 +55,10 @@ gnuplot -e "dir='results'" scripts/plot/accuracy.gp
 # figures are made from every point done.
 "$shearbench" rheology suite/studies/paper.toml --jobs 2
 gnuplot -e "dir='results/rheology/paper'" scripts/plot/rheology.gp
+
+# The speed/accuracy trade on the study's own observables (one dilute and one
+# dense point: dt, contact scheme and precision, eight seeds each; points
+# already done are kept), then its table against the most accurate variant.
+"$shearbench" rheology suite/studies/tradeoff.toml --jobs 2
+python3 scripts/tradeoff_report.py results/rheology/tradeoff "$shearbench"
 echo "main job: results/ holds the files listed in results/README.md"
