@@ -58,7 +58,9 @@ gnuplot -e "dir='results/rheology/paper'" scripts/plot/rheology.gp
 
 # The speed/accuracy trade on the study's own observables (one dilute and one
 # dense point: dt, contact scheme and precision, eight seeds each; points
-# already done are kept), then its table against the most accurate variant.
+# already done are kept; about 3 minutes on two cores), then its tables against
+# the most accurate variant (Debian's python3, which sees python3-scipy).
 "$shearbench" rheology suite/studies/tradeoff.toml --jobs 2
-python3 scripts/tradeoff_report.py results/rheology/tradeoff "$shearbench"
+/usr/bin/python3 scripts/tradeoff_report.py results/rheology/tradeoff \
+  "$("$shearbench" --version | sed -n 's/^git revision /git /p')" >/dev/null
 echo "main job: results/ holds the files listed in results/README.md"

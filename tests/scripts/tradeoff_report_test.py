@@ -2,8 +2,9 @@
 """scripts/tradeoff_report.py on synthetic point summaries whose answer is known:
 seeds are combined with the standard error of their scatter, a variant whose C2
 sits 10 combined standard errors off the reference is resolved (and not
-recommended) while a variant equal to the reference up to noise is not, and a
-study without the reference variant is refused."""
+recommended) while a variant equal to the reference up to noise is not (and is
+the default the md gives, being the cheapest such), and a study without the
+reference variant is refused."""
 
 import csv
 import json
@@ -72,6 +73,8 @@ def main():
         assert "T_n/50 exp-touch double" in clean, md
         assert "T_n/25 exp-touch float" not in clean, md
         assert "T_n/25 exp-touch float: C2 +" in md, md
+        # The cheapest variant not resolved from the reference is the default.
+        assert "**dt = T_n/50, exp-touch, double**" in md, md
 
         for name in os.listdir(folder):
             if name.startswith("phi0.5-dt0.01-"):
