@@ -212,7 +212,10 @@ std::string kinetic_theory_table(const RheologyStudy& study) {
 
 void write_tables(const RheologyStudy& study, const std::filesystem::path& out) {
   write_file_atomically(out / "points.csv", points_table(study, out));
-  write_file_atomically(out / "constitutive_fit.csv", constitutive_fits(study, out));
+  // A study of one shear rate per (phi, e) has nothing to fit: no table then
+  // (a header without rows is not a table).
+  const std::string fits = constitutive_fits(study, out);
+  if (fits.find('\n') + 1 < fits.size()) write_file_atomically(out / "constitutive_fit.csv", fits);
   write_file_atomically(out / "kinetic_theory.csv", kinetic_theory_table(study));
 }
 
