@@ -2,7 +2,7 @@ add_library(shearbench_kernels
   registry.cpp
   oracle/oracle_kernel.cpp
   aos/aos_kernel.cpp
-  aos/lees_edwards_cells.cpp
+  common/lees_edwards_cells.cpp
   cells_coloured/coloured_cell_kernel.cpp
   cells_coloured/coloured_grid.cpp
   soa/soa_system.cpp

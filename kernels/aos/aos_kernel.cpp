@@ -79,7 +79,7 @@ void AosKernel::load(const SystemState& state) {
   }
   step_ = state.step;
   // Cells for this many particles (a dilute box gets wider cells).
-  cells_ = aos::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, n);
+  cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, n);
   particles_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     particles_[k] = {state.position[k], state.velocity[k], state.position[k].z(), static_cast<std::uint32_t>(k)};

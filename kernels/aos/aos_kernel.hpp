@@ -35,8 +35,8 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "aos/history_index.hpp"
-#include "aos/lees_edwards_cells.hpp"
+#include "common/history_index.hpp"
+#include "common/lees_edwards_cells.hpp"
 
 namespace shearbench {
 
@@ -151,7 +151,7 @@ class AosKernel {
 
   KernelSetup setup_;
   AosOptions options_;
-  aos::LeesEdwardsCells cells_;
+  common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 
   std::vector<Particle> particles_;           // storage order
@@ -165,7 +165,7 @@ class AosKernel {
   std::uint64_t build_step_ = 0;
 
   // Scratch reused between rebuilds and steps.
-  aos::HistoryIndex history_;
+  common::HistoryIndex history_;
   std::vector<std::uint32_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_members_;

@@ -29,7 +29,7 @@ ColouredGrid::ColouredGrid(const LeesEdwardsBox& box, double reach, std::size_t 
                                 " is too small for the cell reach r0 + skin = " + std::to_string(reach) +
                                 ": it must exceed 2 (r0 + skin) so that a pair sees one image");
   }
-  n_ = aos::grid_cells_per_side(side_, reach, particles, 2);
+  n_ = common::grid_cells_per_side(side_, reach, particles, 2);
   width_ = side_ / n_;
   inverse_width_ = n_ / side_;
 

@@ -29,7 +29,7 @@
 
 #include <shearbench/physics/lees_edwards.hpp>
 
-#include "aos/lees_edwards_cells.hpp"
+#include "common/lees_edwards_cells.hpp"
 
 namespace shearbench::cells_coloured {
 
@@ -50,7 +50,7 @@ inline constexpr int kMaxSegmentsPerRow = 4;
 class ColouredGrid {
  public:
   // Throws std::invalid_argument unless reach > 0 and L > 2 reach (two cells per
-  // side and one image per pair). Sized for `particles` (aos::grid_cells_per_side,
+  // side and one image per pair). Sized for `particles` (common::grid_cells_per_side,
   // at least 2 per side; the colouring takes either parity).
   ColouredGrid(const LeesEdwardsBox& box, double reach, std::size_t particles);
 
@@ -97,8 +97,8 @@ class ColouredGrid {
                                   double shift_x, double shift_y, double shift_z,
                                   const std::uint32_t* cell_start) const noexcept;
 
-  // Never out of range, for any x (aos::clamped_column).
-  [[nodiscard]] std::uint32_t column(double x) const noexcept { return aos::clamped_column(x * inverse_width_, n_); }
+  // Never out of range, for any x (common::clamped_column).
+  [[nodiscard]] std::uint32_t column(double x) const noexcept { return common::clamped_column(x * inverse_width_, n_); }
 
   double side_;
   double reach_;

@@ -62,7 +62,7 @@ SoaSystem::SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int
 }
 
 void SoaSystem::size_cells(std::size_t particles) {
-  cells_ = aos::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
+  cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
   stencil_runs_.clear();
   // The stencils of the cells whose z neighbours are all inside the box do not
   // depend on the Lees-Edwards offset: computed once. Those of the two layers

@@ -42,11 +42,13 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "aos/history_index.hpp"
-#include "aos/lees_edwards_cells.hpp"
-#include "soa/aligned_vector.hpp"
+#include "common/history_index.hpp"
+#include "common/lees_edwards_cells.hpp"
+#include "common/aligned_vector.hpp"
 
 namespace shearbench::soa {
+
+using common::AlignedVector;
 
 // Everything the pair loop needs that is fixed for one step.
 struct PairConstants {
@@ -183,7 +185,7 @@ class SoaSystem {
 
   KernelSetup setup_;
   std::string_view kernel_name_;  // of the kernel built on this system (a static name)
-  aos::LeesEdwardsCells cells_;
+  common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 
   // Particles, storage order.
@@ -242,7 +244,7 @@ class SoaSystem {
 
   // Rebuild scratch, reused.
   std::vector<ContactRecord> rebuild_contacts_;
-  aos::HistoryIndex old_contacts_;
+  common::HistoryIndex old_contacts_;
   std::vector<std::uint32_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> order_;

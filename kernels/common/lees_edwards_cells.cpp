@@ -1,11 +1,11 @@
-#include "aos/lees_edwards_cells.hpp"
+#include "common/lees_edwards_cells.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-namespace shearbench::aos {
+namespace shearbench::common {
 namespace {
 
 std::int64_t wrap_index(std::int64_t c, std::uint32_t n) noexcept {
@@ -78,4 +78,4 @@ void LeesEdwardsCells::candidate_cells(std::uint32_t cell, double offset, std::v
   }
 }
 
-}  // namespace shearbench::aos
+}  // namespace shearbench::common

@@ -12,7 +12,7 @@
 
 #include <shearbench/physics/system_state.hpp>
 
-namespace shearbench::aos {
+namespace shearbench::common {
 
 class HistoryIndex {
  public:
@@ -40,4 +40,4 @@ class HistoryIndex {
   std::vector<std::pair<std::uint32_t, double>> partner_;
 };
 
-}  // namespace shearbench::aos
+}  // namespace shearbench::common

@@ -16,7 +16,7 @@
 
 #include <shearbench/physics/lees_edwards.hpp>
 
-namespace shearbench::aos {
+namespace shearbench::common {
 
 // The column 0 .. n - 1 of a position given in cell widths (x / w). Inside
 // the box that is its integer part (x == L - tiny can round up to n: the last
@@ -71,4 +71,4 @@ class LeesEdwardsCells {
   std::array<double, 3> inverse_width_{};
 };
 
-}  // namespace shearbench::aos
+}  // namespace shearbench::common

@@ -7,7 +7,7 @@
 #include <new>
 #include <vector>
 
-namespace shearbench::soa {
+namespace shearbench::common {
 
 template <class T, std::size_t Alignment = 64>
 struct AlignedAllocator {
@@ -32,4 +32,4 @@ struct AlignedAllocator {
 template <class T>
 using AlignedVector = std::vector<T, AlignedAllocator<T>>;
 
-}  // namespace shearbench::soa
+}  // namespace shearbench::common
