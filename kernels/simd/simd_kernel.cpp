@@ -31,10 +31,10 @@ namespace simd {
 namespace {
 
 namespace stdx = std::experimental;
-using soa::ListView;
-using soa::PairConstants;
-using soa::ParticleView;
-using soa::SweepScratch;
+using common::ListView;
+using common::PairConstants;
+using common::ParticleView;
+using common::SweepScratch;
 
 #ifdef SHEARBENCH_SIMD_SCALAR
 template <class T>

@@ -15,7 +15,7 @@
 //   2. the packed entries in batches of native_simd<Real>::size(): gather
 //      velocities and history, approach increment, contact law, f n; the last
 //      batch is padded with harmless lanes; history written back lane by lane;
-//   3. net forces in the fixed order, scalar (SoaSystem::accumulate_sweep):
+//   3. net forces in the fixed order, scalar (ListSystem::accumulate_sweep):
 //      no two lanes ever write one particle.
 //
 // `simd` (Real = double) does the oracle's arithmetic, operation for operation
@@ -35,7 +35,7 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "soa/soa_engine.hpp"
+#include "common/list_engine.hpp"
 
 namespace shearbench {
 
@@ -44,8 +44,8 @@ namespace simd {
 template <class Real>
 struct ExplicitSimdPairs {
   template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
-  static std::uint32_t evaluate(const soa::PairConstants& k, const soa::ParticleView& p, const soa::ListView& list,
-                                std::uint32_t begin, std::uint32_t end, soa::SweepScratch& s);
+  static std::uint32_t evaluate(const common::PairConstants& k, const common::ParticleView& p, const common::ListView& list,
+                                std::uint32_t begin, std::uint32_t end, common::SweepScratch& s);
 };
 
 }  // namespace simd
@@ -73,7 +73,7 @@ class SimdKernel {
   [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
 
  private:
-  soa::SoaEngine<simd::ExplicitSimdPairs<double>> engine_;
+  common::ListEngine<simd::ExplicitSimdPairs<double>> engine_;
 };
 
 class SimdFloatKernel {
@@ -97,7 +97,7 @@ class SimdFloatKernel {
   [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
 
  private:
-  soa::SoaEngine<simd::ExplicitSimdPairs<float>> engine_;
+  common::ListEngine<simd::ExplicitSimdPairs<float>> engine_;
 };
 
 static_assert(ContactKernel<SimdKernel>);

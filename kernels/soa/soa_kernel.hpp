@@ -11,7 +11,7 @@
 //      (scalar), and mark the others' history "not in contact" (vectorised);
 //   3. the listed entries: gather velocities, approach increment, contact law
 //      with history, f n (vectorised, masked where r >= r0);
-//   4. net forces in the fixed order (scalar; SoaSystem::accumulate_sweep).
+//   4. net forces in the fixed order (scalar; ListSystem::accumulate_sweep).
 // The arithmetic of each pair is the oracle's (minimum_image,
 // image_relative_velocity, approach_increment, ContactUpdate), operation for
 // operation, so contacts and forces match it to round-off in the net-force sums.
@@ -20,11 +20,16 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "soa/soa_engine.hpp"
+#include "common/list_engine.hpp"
 
 namespace shearbench {
 
 namespace soa {
+
+using common::ListView;
+using common::PairConstants;
+using common::ParticleView;
+using common::SweepScratch;
 
 struct AutoVectorisedPairs {
   template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
@@ -57,7 +62,7 @@ class SoaKernel {
   [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
 
  private:
-  soa::SoaEngine<soa::AutoVectorisedPairs> engine_;
+  common::ListEngine<soa::AutoVectorisedPairs> engine_;
 };
 
 static_assert(ContactKernel<SoaKernel>);

@@ -1,7 +1,7 @@
 #pragma once
 // The struct-of-arrays particle store, neighbour list and step driver shared by
 // the `soa` and `simd` kernels; they differ only in the pair loop (the Pairs
-// policy of SoaEngine, soa_engine.hpp). Units: physics/units.hpp.
+// policy of ListEngine, soa_engine.hpp). Units: physics/units.hpp.
 //
 // Particles. One array per component of position, velocity, net force and
 // non-affine displacement, plus the build height and the particle's id. At every
@@ -46,9 +46,7 @@
 #include "common/lees_edwards_cells.hpp"
 #include "common/aligned_vector.hpp"
 
-namespace shearbench::soa {
-
-using common::AlignedVector;
+namespace shearbench::common {
 
 // Everything the pair loop needs that is fixed for one step.
 struct PairConstants {
@@ -110,14 +108,14 @@ struct SweepScratch {
   void reserve(std::size_t entries);
 };
 
-class SoaSystem {
+class ListSystem {
  public:
   static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;   // rows per sweep of the pair loop; divides kBlock
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
-  SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
+  ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
 
   void load(const SystemState& state);
   void save(SystemState& state) const;
@@ -253,4 +251,4 @@ class SoaSystem {
   std::vector<RowScratch> row_scratch_;  // per thread
 };
 
-}  // namespace shearbench::soa
+}  // namespace shearbench::common

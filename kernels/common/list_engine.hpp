@@ -23,14 +23,14 @@
 
 #include <shearbench/kernels/law_dispatch.hpp>
 
-#include "soa/soa_system.hpp"
+#include "common/list_system.hpp"
 
-namespace shearbench::soa {
+namespace shearbench::common {
 
 template <class Pairs>
-class SoaEngine : public SoaSystem {
+class ListEngine : public ListSystem {
  public:
-  using SoaSystem::SoaSystem;
+  using ListSystem::ListSystem;
 
   StepSample step(bool sample) {
     return with_law([&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
@@ -148,4 +148,4 @@ class SoaEngine : public SoaSystem {
   }
 };
 
-}  // namespace shearbench::soa
+}  // namespace shearbench::common

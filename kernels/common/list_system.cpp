@@ -1,4 +1,4 @@
-#include "soa/soa_system.hpp"
+#include "common/list_system.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -9,7 +9,7 @@
 
 #include <shearbench/physics/list_staleness.hpp>
 
-namespace shearbench::soa {
+namespace shearbench::common {
 namespace {
 
 const KernelSetup& checked(const KernelSetup& setup, std::string_view kernel_name, int max_threads) {
@@ -46,7 +46,7 @@ void SweepScratch::reserve(std::size_t entries) {
   for (AlignedVector<std::uint32_t>* a : {&kept, &row, &partner}) a->assign(n, 0);
 }
 
-SoaSystem::SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
+ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
     : setup_(checked(setup, kernel_name, max_threads)),
       kernel_name_(kernel_name),
       cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
@@ -61,7 +61,7 @@ SoaSystem::SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int
   thread_contacts_.assign(t, 0);
 }
 
-void SoaSystem::size_cells(std::size_t particles) {
+void ListSystem::size_cells(std::size_t particles) {
   cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
   stencil_runs_.clear();
   // The stencils of the cells whose z neighbours are all inside the box do not
@@ -84,7 +84,7 @@ void SoaSystem::size_cells(std::size_t particles) {
   }
 }
 
-void SoaSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
+void ListSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
   // Mostly in order already (z, y, x): typically 9 runs of 3 cells. Repeats
   // (candidate_cells lists each cell once; kept out here all the same) would
   // list a pair twice.
@@ -100,7 +100,7 @@ void SoaSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRu
   }
 }
 
-void SoaSystem::split_by_particles() {
+void ListSystem::split_by_particles() {
   const std::size_t n = size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const auto threads = static_cast<std::size_t>(setup_.threads);
@@ -109,7 +109,7 @@ void SoaSystem::split_by_particles() {
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
-void SoaSystem::split_by_work() {
+void ListSystem::split_by_work() {
   const std::size_t n = size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   auto work_below = [&](std::size_t block) {
@@ -139,7 +139,7 @@ void SoaSystem::split_by_work() {
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
-PairConstants SoaSystem::pair_constants(double offset) const {
+PairConstants ListSystem::pair_constants(double offset) const {
   PairConstants k;
   k.side = setup_.box.side;
   k.inverse_side = 1.0 / setup_.box.side;
@@ -158,7 +158,7 @@ PairConstants SoaSystem::pair_constants(double offset) const {
   return k;
 }
 
-void SoaSystem::load(const SystemState& state) {
+void ListSystem::load(const SystemState& state) {
   const std::size_t n = state.size();
   if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
   if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
@@ -212,7 +212,7 @@ void SoaSystem::load(const SystemState& state) {
   }
 }
 
-void SoaSystem::load_continuation(const SystemState& state) {
+void ListSystem::load_continuation(const SystemState& state) {
   // The list as the run built it: the particles at their build positions in
   // the run's storage order, which is already cell order there (the stable
   // re-sort keeps it), at the build step's offset. The old contacts are the
@@ -249,7 +249,7 @@ void SoaSystem::load_continuation(const SystemState& state) {
   }
 }
 
-void SoaSystem::collect_contacts(std::vector<ContactRecord>& out) const {
+void ListSystem::collect_contacts(std::vector<ContactRecord>& out) const {
   out.clear();  // keeps its capacity between rebuilds
   const std::size_t entries = history_.size();
   for (std::size_t e = 0; e < entries; ++e) {
@@ -260,19 +260,19 @@ void SoaSystem::collect_contacts(std::vector<ContactRecord>& out) const {
   }
 }
 
-std::vector<ContactRecord> SoaSystem::current_contacts(bool sorted) const {
+std::vector<ContactRecord> ListSystem::current_contacts(bool sorted) const {
   std::vector<ContactRecord> contacts;
   collect_contacts(contacts);
   if (sorted) std::sort(contacts.begin(), contacts.end());
   return contacts;
 }
 
-const std::vector<ContactRecord>& SoaSystem::contacts_for_rebuild() {
+const std::vector<ContactRecord>& ListSystem::contacts_for_rebuild() {
   collect_contacts(rebuild_contacts_);
   return rebuild_contacts_;
 }
 
-void SoaSystem::save(SystemState& state) const {
+void ListSystem::save(SystemState& state) const {
   const std::size_t n = size();
   state.step = step_;
   state.position.resize(n);
@@ -300,7 +300,7 @@ void SoaSystem::save(SystemState& state) const {
   c.build_position = build_position_;
 }
 
-void SoaSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
+void ListSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
   const std::size_t n = size();
   const std::uint32_t cell_count = cells_.cell_count();
   cell_of_.resize(n);
@@ -332,7 +332,7 @@ void SoaSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
   old_contacts_.assign(n, history);
 }
 
-void SoaSystem::build_rows(int thread, double offset) {
+void ListSystem::build_rows(int thread, double offset) {
   RowScratch& scratch = row_scratch_[static_cast<std::size_t>(thread)];
   const std::size_t first = range_begin(thread), last = range_end(thread);
   scratch.partner.clear();
@@ -421,7 +421,7 @@ void SoaSystem::build_rows(int thread, double offset) {
   }
 }
 
-void SoaSystem::finish_rebuild(std::uint64_t step) {
+void ListSystem::finish_rebuild(std::uint64_t step) {
   const std::size_t n = size();
   row_start_.resize(n + 1);
   row_start_[0] = 0;
@@ -462,18 +462,18 @@ void SoaSystem::finish_rebuild(std::uint64_t step) {
   ++counters_.rebuilds;
 }
 
-void SoaSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
+void ListSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
   begin_rebuild(history);
   for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
   finish_rebuild(step);
 }
 
-bool SoaSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
+bool ListSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
   return neighbour_list_may_be_stale_after(max_displacement_squared, step - build_step_, setup_.dt,
                                            setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
 }
 
-double SoaSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
+double ListSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
   const double dt = setup_.dt;
   const double kick = dt * (1.0 / setup_.mass);
   const double shear_rate = setup_.box.shear_rate;
@@ -542,7 +542,7 @@ double SoaSystem::kick_drift_wrap(std::size_t first, std::size_t last, double of
   return std::bit_cast<double>(max_bits);
 }
 
-void SoaSystem::clear_deferred(int thread) {
+void ListSystem::clear_deferred(int thread) {
   const auto threads = static_cast<std::size_t>(setup_.threads);
   for (std::size_t owner = static_cast<std::size_t>(thread) + 1; owner < threads; ++owner) {
     deferred_[static_cast<std::size_t>(thread) * threads + owner].clear();
@@ -550,7 +550,7 @@ void SoaSystem::clear_deferred(int thread) {
 }
 
 template <bool Sample>
-std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
+std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
                                           const SweepScratch& scratch, std::uint32_t kept) {
   const std::size_t last = range_end(thread);
   const auto threads = static_cast<std::size_t>(setup_.threads);
@@ -610,12 +610,12 @@ std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, s
   return scratch.contacts;
 }
 
-template std::uint64_t SoaSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
+template std::uint64_t ListSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
                                                           std::uint32_t);
-template std::uint64_t SoaSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
+template std::uint64_t ListSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
                                                          std::uint32_t);
 
-void SoaSystem::apply_deferred(int thread) {
+void ListSystem::apply_deferred(int thread) {
   const auto threads = static_cast<std::size_t>(setup_.threads);
   const auto owner = static_cast<std::size_t>(thread);
   // The nearest lower range holds the higher rows: its contributions come first.
@@ -628,11 +628,11 @@ void SoaSystem::apply_deferred(int thread) {
   }
 }
 
-void SoaSystem::reset_block_samples() {
+void ListSystem::reset_block_samples() {
   for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
 }
 
-void SoaSystem::sample_particles(int thread) {
+void ListSystem::sample_particles(int thread) {
   const double half_kick = 0.5 * setup_.dt * (1.0 / setup_.mass);
   const std::size_t first = range_begin(thread), last = range_end(thread);
   for (std::size_t i = first; i < last; ++i) {
@@ -641,7 +641,7 @@ void SoaSystem::sample_particles(int thread) {
   }
 }
 
-StepSample SoaSystem::collect_samples(std::uint64_t contacts) const {
+StepSample ListSystem::collect_samples(std::uint64_t contacts) const {
   StepSample result;
   reset_sample(result, setup_.profile_bins);
   // Block order, whatever the thread count.
@@ -657,4 +657,4 @@ StepSample SoaSystem::collect_samples(std::uint64_t contacts) const {
   return result;
 }
 
-}  // namespace shearbench::soa
+}  // namespace shearbench::common
