@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <shearbench/kernels/law_dispatch.hpp>
+#include <shearbench/kernels/step_features.hpp>
 #include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
@@ -38,7 +38,10 @@ void reset_sample(StepSample& s, std::size_t bins) {
 }  // namespace
 
 AosKernel::AosKernel(const KernelSetup& setup, AosOptions options)
-    : setup_(checked(setup)), options_(options), cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
+    : setup_(checked(setup)),
+      options_(options),
+      coefficients_(setup_),
+      cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
   const auto t = static_cast<std::size_t>(setup_.threads);
   deferred_.resize(t * t);
   scratch_.resize(t);
@@ -338,17 +341,12 @@ double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double of
   return max_squared;
 }
 
-template <class F, ContactEvents Events>
+template <class F>
 std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
   constexpr ContactModel Model = F::model;
+  constexpr ContactEvents Events = F::events;
   constexpr bool Sample = F::sampled;
-  const auto update = [&] {
-    if constexpr (Model == ContactModel::series) {
-      return ContactUpdate<Model>(setup_.law, setup_.dt, setup_.scheme.update);
-    } else {
-      return ContactUpdate<Model>(setup_.law, setup_.dt);
-    }
-  }();
+  const ContactUpdate<Model> update = coefficients_.of<Model>();
   const LeesEdwardsBox box = setup_.box;
   const double dt = setup_.dt;
   const double r0 = setup_.law.contact_distance;
@@ -503,7 +501,7 @@ void AosKernel::sample_particles(int thread) {
   }
 }
 
-template <class F, ContactEvents Events>
+template <class F>
 StepSample AosKernel::step_with() {
   constexpr bool Sample = F::sampled;
   const std::size_t n = particles_.size();
@@ -518,7 +516,7 @@ StepSample AosKernel::step_with() {
     if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
       rebuild_serially(offset, current_contacts(false), next_step);
     }
-    contacts = evaluate_range<F, Events>(0, offset);
+    contacts = evaluate_range<F>(0, offset);
     if constexpr (Sample) sample_particles(0);
   } else {
     std::vector<ContactRecord> history;
@@ -542,7 +540,7 @@ StepSample AosKernel::step_with() {
 #pragma omp single
         finish_rebuild(next_step);
       }
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F, Events>(thread, offset);
+      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
       // A thread's own particles are final once its deferred forces are in.
@@ -573,17 +571,17 @@ StepSample AosKernel::step_with() {
 
 // The pair loop and the deferred forces of step_with, at the current offset:
 // the same sums in the same order, so the net forces equal a step's bitwise.
-template <class F, ContactEvents Events>
+template <class F>
 void AosKernel::forces_with() {
   const double offset = setup_.box.offset(step_, setup_.dt);
   std::uint64_t contacts = 0;
   if (setup_.threads == 1) {
-    contacts = evaluate_range<F, Events>(0, offset);
+    contacts = evaluate_range<F>(0, offset);
   } else {
 #pragma omp parallel num_threads(setup_.threads)
     {
       const int thread = omp_get_thread_num();
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F, Events>(thread, offset);
+      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, offset);
 #pragma omp barrier
       apply_deferred(thread);
     }
@@ -593,16 +591,11 @@ void AosKernel::forces_with() {
 }
 
 void AosKernel::evaluate_forces() {
-  with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
-    forces_with<Features<Model, Sheared, false>, Events>();
-  });
+  with_step_features(setup_, false, [&]<class F>() { forces_with<F>(); });
 }
 
 StepSample AosKernel::step(bool sample) {
-  return with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
-    return sample ? step_with<Features<Model, Sheared, true>, Events>()
-                  : step_with<Features<Model, Sheared, false>, Events>();
-  });
+  return with_step_features(setup_, sample, [&]<class F>() { return step_with<F>(); });
 }
 
 }  // namespace shearbench

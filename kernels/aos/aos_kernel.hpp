@@ -35,6 +35,7 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
+#include "common/contact_coefficients.hpp"
 #include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
 
@@ -114,15 +115,15 @@ class AosKernel {
   static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
 
-  // F is a physics/features.hpp Features<Model, Sheared, Sampled> and Events
-  // the contact events, chosen once per step (law_dispatch.hpp): an unsheared
-  // box's pair loop has no Lees-Edwards image work.
-  template <class F, ContactEvents Events>
+  // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
+  // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
+  // image work.
+  template <class F>
   StepSample step_with();
-  template <class F, ContactEvents Events>
+  template <class F>
   void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
-  template <class F, ContactEvents Events>
+  template <class F>
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);
@@ -151,6 +152,7 @@ class AosKernel {
 
   KernelSetup setup_;
   AosOptions options_;
+  common::ContactCoefficients coefficients_;
   common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/kernels/step_features.hpp>
 #include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
@@ -52,8 +53,7 @@ void ColouredCellKernel::Particles::resize(std::size_t n) {
 
 ColouredCellKernel::ColouredCellKernel(const KernelSetup& setup)
     : setup_(checked(setup)),
-      series_update_(setup.law, setup.dt, setup.scheme.update),
-      parallel_update_(setup.law, setup.dt),
+      coefficients_(setup_),
       grid_(setup.box, setup.law.contact_distance + setup.skin, 0),
       threads_(static_cast<std::size_t>(setup.threads)) {}
 
@@ -821,11 +821,12 @@ void ColouredCellKernel::forces_with() {
 }
 
 void ColouredCellKernel::evaluate_forces() {
-  with_features(setup_.model, setup_.box.shear_rate != 0.0, false, [&]<class F>() { forces_with<F>(); });
+  with_step_features<contact_events_of<ColouredCellKernel>()>(setup_, false, [&]<class F>() { forces_with<F>(); });
 }
 
 StepSample ColouredCellKernel::step(bool sample) {
-  return with_features(setup_.model, setup_.box.shear_rate != 0.0, sample, [&]<class F>() { return step_with<F>(); });
+  return with_step_features<contact_events_of<ColouredCellKernel>()>(setup_, sample,
+                                                                     [&]<class F>() { return step_with<F>(); });
 }
 
 }  // namespace shearbench

@@ -93,6 +93,7 @@
 
 #include "cells_coloured/coloured_grid.hpp"
 #include "cells_coloured/pair_history.hpp"
+#include "common/contact_coefficients.hpp"
 
 namespace shearbench {
 
@@ -156,8 +157,9 @@ class ColouredCellKernel {
 
   static constexpr std::size_t kBlock = 256;  // slots per sampling block
 
-  // F is a physics/features.hpp Features<Model, Sheared, Sampled>, chosen once
-  // per step: an unsheared box's pair loop has no Lees-Edwards image work.
+  // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
+  // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
+  // image work.
   template <class F>
   StepSample step_with();
   template <class F>
@@ -186,16 +188,11 @@ class ColouredCellKernel {
 
   template <ContactModel Model>
   [[nodiscard]] const ContactUpdate<Model>& contact_update() const noexcept {
-    if constexpr (Model == ContactModel::series) {
-      return series_update_;
-    } else {
-      return parallel_update_;
-    }
+    return coefficients_.of<Model>();
   }
 
   KernelSetup setup_;
-  ContactUpdate<ContactModel::series> series_update_;
-  ContactUpdate<ContactModel::parallel> parallel_update_;
+  common::ContactCoefficients coefficients_;  // of the run
   cells_coloured::ColouredGrid grid_;
   std::uint64_t step_ = 0;
   std::uint64_t build_step_ = 0;  // step of the last rebuild

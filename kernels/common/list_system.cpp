@@ -9,6 +9,8 @@
 
 #include <shearbench/physics/list_staleness.hpp>
 
+#include "common/contact_coefficients.hpp"
+
 namespace shearbench::common {
 namespace {
 
@@ -49,6 +51,7 @@ void SweepScratch::reserve(std::size_t entries) {
 ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
     : setup_(checked(setup, kernel_name, max_threads)),
       kernel_name_(kernel_name),
+      run_constants_(run_constants(setup_)),
       cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
   const auto t = static_cast<std::size_t>(setup_.threads);
   deferred_.resize(t * t);
@@ -139,22 +142,20 @@ void ListSystem::split_by_work() {
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
-PairConstants ListSystem::pair_constants(double offset) const {
+PairConstants ListSystem::run_constants(const KernelSetup& setup) {
   PairConstants k;
-  k.side = setup_.box.side;
-  k.inverse_side = 1.0 / setup_.box.side;
-  k.offset = offset;
-  k.image_velocity = setup_.box.image_velocity();
-  k.dt = setup_.dt;
-  k.contact_distance = setup_.law.contact_distance;
+  k.side = setup.box.side;
+  k.inverse_side = 1.0 / setup.box.side;
+  k.image_velocity = setup.box.image_velocity();
+  k.dt = setup.dt;
+  k.contact_distance = setup.law.contact_distance;
   k.contact_squared_bound = k.contact_distance * k.contact_distance * (1.0 + 1e-12);
   k.contact_squared_sure = k.contact_distance * k.contact_distance * (1.0 - 1e-12);
-  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt, setup_.scheme.update);
-  k.decay = series.decay;
-  k.gain = series.gain;
-  const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);
-  k.stiffness = parallel.stiffness;
-  k.damping_per_step = parallel.damping_per_step;
+  const ContactCoefficients coefficients(setup);
+  k.decay = coefficients.series.decay;
+  k.gain = coefficients.series.gain;
+  k.stiffness = coefficients.parallel.stiffness;
+  k.damping_per_step = coefficients.parallel.damping_per_step;
   return k;
 }
 

@@ -48,7 +48,8 @@
 
 namespace shearbench::common {
 
-// Everything the pair loop needs that is fixed for one step.
+// Everything the pair loop needs that is fixed for one step: all but the
+// offset are fixed for the run (ListSystem::run_constants).
 struct PairConstants {
   double side = 0.0;
   double inverse_side = 0.0;
@@ -128,7 +129,12 @@ class ListSystem {
     double x, y, z;  // to add to the particle's net force
   };
 
-  [[nodiscard]] PairConstants pair_constants(double offset) const;
+  // The run's constants with this step's Lees-Edwards offset.
+  [[nodiscard]] PairConstants pair_constants(double offset) const noexcept {
+    PairConstants k = run_constants_;
+    k.offset = offset;
+    return k;
+  }
   [[nodiscard]] ParticleView particle_view() const noexcept {
     return {static_cast<std::uint32_t>(size()), x_.data(), y_.data(), z_.data(), vx_.data(), vy_.data(), vz_.data()};
   }
@@ -183,6 +189,7 @@ class ListSystem {
 
   KernelSetup setup_;
   std::string_view kernel_name_;  // of the kernel built on this system (a static name)
+  PairConstants run_constants_;   // offset 0
   common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 
@@ -213,6 +220,8 @@ class ListSystem {
   KernelCounters counters_;
 
  private:
+  [[nodiscard]] static PairConstants run_constants(const KernelSetup& setup);
+
   using CellRun = std::pair<std::uint32_t, std::uint32_t>;  // cells [first, second)
 
   // The cell grid for this many particles (a dilute box gets wider cells) and

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include <shearbench/kernels/law_dispatch.hpp>
+#include <shearbench/kernels/step_features.hpp>
 #include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 namespace shearbench {
 
-OracleKernel::OracleKernel(const KernelSetup& setup) : setup_(setup) {}
+OracleKernel::OracleKernel(const KernelSetup& setup) : setup_(setup), coefficients_(setup) {}
 
 void OracleKernel::load(const SystemState& state) {
   const std::size_t n = state.size();
@@ -73,11 +73,12 @@ bool OracleKernel::neighbours_may_be_stale() const {
                                            setup_.law.contact_distance, setup_.skin);
 }
 
-template <class Features, ContactEvents Events>
+template <class Features>
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
+  constexpr ContactEvents Events = Features::events;
   const double r0 = setup_.law.contact_distance;
-  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt, setup_.scheme.update);
-  const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);
+  const ContactUpdate<ContactModel::series> series = coefficients_.series;
+  const ContactUpdate<ContactModel::parallel> parallel = coefficients_.parallel;
   std::map<PairKey, double> next_history;
   std::fill(force_.begin(), force_.end(), Vec3::Zero());
   for (const PairKey& key : neighbours_) {
@@ -114,13 +115,7 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
 }
 
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
-  with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
-    if (sample != nullptr) {
-      evaluate_contacts<Features<Model, Sheared, true>, Events>(offset, sample);
-    } else {
-      evaluate_contacts<Features<Model, Sheared, false>, Events>(offset, sample);
-    }
-  });
+  with_step_features(setup_, sample != nullptr, [&]<class F>() { evaluate_contacts<F>(offset, sample); });
 }
 
 void OracleKernel::evaluate_forces() { evaluate_contacts(setup_.box.offset(step_, setup_.dt), nullptr); }

@@ -17,6 +17,8 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
+#include "common/contact_coefficients.hpp"
+
 namespace shearbench {
 
 class OracleKernel {
@@ -39,12 +41,13 @@ class OracleKernel {
   using PairKey = std::pair<std::uint32_t, std::uint32_t>;
 
   void evaluate_contacts(double offset, StepSample* sample);
-  template <class Features, ContactEvents Events>
+  template <class Features>  // a StepFeatures (step_features.hpp)
   void evaluate_contacts(double offset, StepSample* sample);
   void rebuild_neighbours(double offset);
   [[nodiscard]] bool neighbours_may_be_stale() const;
 
   KernelSetup setup_;
+  common::ContactCoefficients coefficients_;
   std::uint64_t step_ = 0;
   std::vector<Vec3> position_;
   std::vector<Vec3> velocity_;  // at step - 1/2

@@ -17,6 +17,8 @@
 
 #include "simd/simd_kernel.hpp"
 
+#include "common/list_engine.hpp"
+
 #include <experimental/simd>
 
 #include <algorithm>
@@ -406,18 +408,7 @@ std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const Pa
 
 }  // namespace simd
 
-SimdKernel::SimdKernel(const KernelSetup& setup) : engine_(setup, name, max_threads) {}
-void SimdKernel::load(const SystemState& state) { engine_.load(state); }
-void SimdKernel::save(SystemState& state) const { engine_.save(state); }
-StepSample SimdKernel::step(bool sample) { return engine_.step(sample); }
-void SimdKernel::evaluate_forces() { engine_.evaluate_forces(); }
-KernelCounters SimdKernel::counters() const { return engine_.counters(); }
-
-SimdFloatKernel::SimdFloatKernel(const KernelSetup& setup) : engine_(setup, name, max_threads) {}
-void SimdFloatKernel::load(const SystemState& state) { engine_.load(state); }
-void SimdFloatKernel::save(SystemState& state) const { engine_.save(state); }
-StepSample SimdFloatKernel::step(bool sample) { return engine_.step(sample); }
-void SimdFloatKernel::evaluate_forces() { engine_.evaluate_forces(); }
-KernelCounters SimdFloatKernel::counters() const { return engine_.counters(); }
+template class common::ListKernel<simd::ExplicitSimdPairs<double>, simd::SimdTraits>;
+template class common::ListKernel<simd::ExplicitSimdPairs<float>, simd::SimdFloatTraits>;
 
 }  // namespace shearbench

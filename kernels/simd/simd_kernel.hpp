@@ -1,7 +1,7 @@
 #pragma once
 // The `simd` and `simd-float` kernels: the struct-of-arrays particles, flat
 // Verlet half list, history, threads and net-force order of the `soa` kernel
-// (soa/soa_system.hpp), with a pair loop in explicit SIMD written with
+// (common/list_system.hpp), with a pair loop in explicit SIMD written with
 // std::experimental::simd (native_simd: AVX-512, AVX2 or SSE2 as the target
 // has them; defining SHEARBENCH_SIMD_SCALAR forces one lane). Units:
 // physics/units.hpp. Design notes: kernels/simd/README.md.
@@ -35,7 +35,7 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "common/list_engine.hpp"
+#include "common/list_kernel.hpp"
 
 namespace shearbench {
 
@@ -48,57 +48,31 @@ struct ExplicitSimdPairs {
                                 std::uint32_t begin, std::uint32_t end, common::SweepScratch& s);
 };
 
-}  // namespace simd
-
-class SimdKernel {
- public:
+// The traits of the `simd` and `simd-float` kernels (list_kernel.hpp).
+struct SimdTraits {
   static constexpr std::string_view name = "simd";
   static constexpr std::string_view description =
       "struct-of-arrays and flat Verlet half list (as soa), explicit SIMD pair loop in double "
       "(std::experimental::simd, gathers, compressed contact candidates), OpenMP with deferred cross-range "
       "forces (bitwise identical for any thread count)";
-  static constexpr int max_threads = kMaxKernelThreads;
-  static constexpr unsigned contact_events = kAllContactEvents;
-
-  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
-  // negative skin, or a box not wider than 2 (r0 + skin).
-  explicit SimdKernel(const KernelSetup& setup);
-
-  // Defined in simd_kernel.cpp, so that the engine is compiled only there.
-  void load(const SystemState& state);
-  void save(SystemState& state) const;
-  StepSample step(bool sample);
-  void evaluate_forces();
-  [[nodiscard]] KernelCounters counters() const;
-  [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
-
- private:
-  common::ListEngine<simd::ExplicitSimdPairs<double>> engine_;
 };
 
-class SimdFloatKernel {
- public:
+struct SimdFloatTraits {
   static constexpr std::string_view name = "simd-float";
   static constexpr double crosscheck_tolerance = 1e-5;  // float pair arithmetic
   static constexpr std::string_view precision = "float";
-  static constexpr unsigned contact_events = kAllContactEvents;
   static constexpr std::string_view description =
       "as simd, with the contact law and pair forces in float (positions, velocities, minimum image, contact "
       "decision and net forces in double); forces within 2e-6 of the oracle's, relative to the largest";
-  static constexpr int max_threads = kMaxKernelThreads;
-
-  explicit SimdFloatKernel(const KernelSetup& setup);
-
-  void load(const SystemState& state);
-  void save(SystemState& state) const;
-  StepSample step(bool sample);
-  void evaluate_forces();
-  [[nodiscard]] KernelCounters counters() const;
-  [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
-
- private:
-  common::ListEngine<simd::ExplicitSimdPairs<float>> engine_;
 };
+
+}  // namespace simd
+
+// Instantiated in simd_kernel.cpp only, so that the step is compiled there.
+using SimdKernel = common::ListKernel<simd::ExplicitSimdPairs<double>, simd::SimdTraits>;
+using SimdFloatKernel = common::ListKernel<simd::ExplicitSimdPairs<float>, simd::SimdFloatTraits>;
+extern template class common::ListKernel<simd::ExplicitSimdPairs<double>, simd::SimdTraits>;
+extern template class common::ListKernel<simd::ExplicitSimdPairs<float>, simd::SimdFloatTraits>;
 
 static_assert(ContactKernel<SimdKernel>);
 static_assert(ForceOnlyKernel<SimdKernel>);

@@ -6,6 +6,8 @@
 
 #include "soa/soa_kernel.hpp"
 
+#include "common/list_engine.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -144,11 +146,6 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
 
 }  // namespace soa
 
-SoaKernel::SoaKernel(const KernelSetup& setup) : engine_(setup, name, max_threads) {}
-void SoaKernel::load(const SystemState& state) { engine_.load(state); }
-void SoaKernel::save(SystemState& state) const { engine_.save(state); }
-StepSample SoaKernel::step(bool sample) { return engine_.step(sample); }
-void SoaKernel::evaluate_forces() { engine_.evaluate_forces(); }
-KernelCounters SoaKernel::counters() const { return engine_.counters(); }
+template class common::ListKernel<soa::AutoVectorisedPairs, soa::SoaTraits>;
 
 }  // namespace shearbench

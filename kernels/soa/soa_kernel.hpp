@@ -1,6 +1,6 @@
 #pragma once
 // The `soa` kernel: struct-of-arrays particles and a flat Verlet half list
-// (soa/soa_system.hpp), with a pair loop written so that the compiler
+// (common/list_system.hpp), with a pair loop written so that the compiler
 // vectorises it (g++ -O3 -march=native: AVX-512 gathers, vector sqrt and
 // division). Units: physics/units.hpp. Design notes: kernels/soa/README.md.
 //
@@ -20,7 +20,7 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "common/list_engine.hpp"
+#include "common/list_kernel.hpp"
 
 namespace shearbench {
 
@@ -37,33 +37,20 @@ struct AutoVectorisedPairs {
                                 std::uint32_t begin, std::uint32_t end, SweepScratch& s);
 };
 
-}  // namespace soa
-
-class SoaKernel {
- public:
+// The traits of the `soa` kernel (list_kernel.hpp).
+struct SoaTraits {
   static constexpr std::string_view name = "soa";
   static constexpr std::string_view description =
       "struct-of-arrays, flat cell-built Verlet half list with skin, history parallel to the list, "
       "compiler-vectorised pair loop, OpenMP with deferred cross-range forces (bitwise identical for any "
       "thread count)";
-  static constexpr int max_threads = kMaxKernelThreads;
-  static constexpr unsigned contact_events = kAllContactEvents;
-
-  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
-  // negative skin, or a box not wider than 2 (r0 + skin).
-  explicit SoaKernel(const KernelSetup& setup);
-
-  // Defined in soa_kernel.cpp, so that the engine is compiled only there.
-  void load(const SystemState& state);
-  void save(SystemState& state) const;
-  StepSample step(bool sample);
-  void evaluate_forces();
-  [[nodiscard]] KernelCounters counters() const;
-  [[nodiscard]] std::size_t grid_cells() const noexcept { return engine_.grid_cells(); }
-
- private:
-  common::ListEngine<soa::AutoVectorisedPairs> engine_;
 };
+
+}  // namespace soa
+
+// Instantiated in soa_kernel.cpp only, so that the step is compiled there.
+using SoaKernel = common::ListKernel<soa::AutoVectorisedPairs, soa::SoaTraits>;
+extern template class common::ListKernel<soa::AutoVectorisedPairs, soa::SoaTraits>;
 
 static_assert(ContactKernel<SoaKernel>);
 static_assert(ForceOnlyKernel<SoaKernel>);
