@@ -12,42 +12,22 @@
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
+#include "common/contact_state.hpp"
+#include "common/range_step.hpp"
+#include "common/setup_check.hpp"
+
 namespace shearbench {
-namespace {
-
-const KernelSetup& checked(const KernelSetup& setup) {
-  if (setup.threads < 1 || setup.threads > AosKernel::max_threads) {
-    throw std::invalid_argument("threads = " + std::to_string(setup.threads) +
-                                " is out of range for kernel 'aos': it must be between 1 and " +
-                                std::to_string(AosKernel::max_threads));
-  }
-  if (!(setup.skin >= 0.0)) {
-    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
-  }
-  return setup;
-}
-
-void reset_sample(StepSample& s, std::size_t bins) {
-  s.contact_virial.setZero();
-  s.kinetic.setZero();
-  s.profile_velocity_sum.assign(bins, 0.0);
-  s.profile_count.assign(bins, 0.0);
-  s.contacts = 0;
-}
-
-}  // namespace
-
 AosKernel::AosKernel(const KernelSetup& setup, AosOptions options)
-    : setup_(checked(setup)),
+    : setup_(common::checked_setup(setup, name, max_threads)),
       options_(options),
       coefficients_(setup_),
-      cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
+      cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
+      deferred_(setup_.threads),
+      block_samples_(setup_.profile_bins),
+      ranges_(setup_.threads),
+      range_results_(setup_.threads) {
   const auto t = static_cast<std::size_t>(setup_.threads);
-  deferred_.resize(t * t);
   scratch_.resize(t);
-  range_first_.assign(t + 1, 0);
-  thread_max_displacement_.assign(t, 0.0);
-  thread_contacts_.assign(t, 0);
 }
 
 void AosKernel::split_ranges() {
@@ -55,31 +35,17 @@ void AosKernel::split_ranges() {
   // about equal work: a list entry costs about twice a particle's kick and drift.
   // Any split gives the same results (see the header); only the speed differs.
   const std::size_t n = particles_.size();
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
   auto cost_before = [&](std::size_t block) {
     const std::size_t i = std::min(block * kBlock, n);
     return static_cast<double>(row_start_.empty() ? 0 : row_start_[i]) + 0.5 * static_cast<double>(i);
   };
-  const double total = cost_before(blocks);
-  std::fill(range_first_.begin(), range_first_.end(), n);
-  range_first_[0] = 0;
-  std::size_t block = 0;
-  for (int t = 1; t < setup_.threads; ++t) {
-    const double target = total * t / setup_.threads;
-    while (block < blocks && cost_before(block + 1) <= target) ++block;
-    // The nearer of the two block boundaries around the target.
-    if (block < blocks && target - cost_before(block) > cost_before(block + 1) - target) ++block;
-    range_first_[static_cast<std::size_t>(t)] = std::min(block * kBlock, n);
-  }
+  const double total = cost_before(common::OwnerRanges::blocks(n));
+  ranges_.split_by_work(n, cost_before, [&](int t) { return total * t / setup_.threads; });
 }
 
 void AosKernel::load(const SystemState& state) {
+  common::check_loadable(state);
   const std::size_t n = state.size();
-  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
-  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
-  for (const ContactRecord& c : state.contacts) {
-    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
-  }
   step_ = state.step;
   // Cells for this many particles (a dilute box gets wider cells).
   cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, n);
@@ -90,28 +56,20 @@ void AosKernel::load(const SystemState& state) {
   force_.assign(n, Vec3::Zero());
   nonaffine_displacement_.assign(n, Vec3::Zero());
   build_position_.assign(n, Vec3::Zero());
-  block_samples_.resize((n + kBlock - 1) / kBlock);
+  block_samples_.resize(n);
   row_start_.clear();
   split_ranges();
-  const KernelContinuation& saved = state.continuation;
-  if (continues_from(saved, name, n) && saved.build_height.size() == n && saved.nonaffine_displacement.size() == n) {
+  if (common::continues_list(state.continuation, name, n)) {
     load_continuation(state);
     return;
   }
   const double offset = setup_.box.offset(step_, setup_.dt);
   rebuild_serially(offset, state.contacts, step_);
 
-  // The net force at the loaded time, summed over the given contacts in their
-  // order, as the oracle does.
-  std::vector<std::uint32_t> storage_of(n);
-  for (std::size_t k = 0; k < n; ++k) storage_of[particles_[k].id] = static_cast<std::uint32_t>(k);
-  for (const ContactRecord& c : state.contacts) {
-    const std::uint32_t i = storage_of[c.i], j = storage_of[c.j];
-    const Separation sep = minimum_image(setup_.box, offset, particles_[j].position - particles_[i].position);
-    const Vec3 normal = sep.vector.normalized();
-    force_[i] -= c.force * normal;
-    force_[j] += c.force * normal;
-  }
+  std::vector<std::uint32_t> ids(n);
+  for (std::size_t k = 0; k < n; ++k) ids[k] = particles_[k].id;
+  force_ = common::loaded_contact_forces(state, setup_.box, offset, common::slots_of(ids),
+                                         [&](std::uint32_t k) { return particles_[k].position; });
 }
 
 void AosKernel::load_continuation(const SystemState& state) {
@@ -127,8 +85,7 @@ void AosKernel::load_continuation(const SystemState& state) {
   rebuild_serially(setup_.box.offset(c.build_step, setup_.dt), state.contacts, c.build_step);
   // Then the particles as they are now, slot by slot (by id, should the
   // re-sort have moved one).
-  std::vector<std::uint32_t> slot_of(n);
-  for (std::size_t k = 0; k < n; ++k) slot_of[c.id[k]] = static_cast<std::uint32_t>(k);
+  const std::vector<std::uint32_t> slot_of = common::slots_of(c.id);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t from = slot_of[particles_[k].id];
     particles_[k].position = c.position[from];
@@ -146,8 +103,7 @@ std::vector<ContactRecord> AosKernel::current_contacts(bool sorted) const {
     for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
       const Neighbour& e = neighbours_[p];
       if (!e.in_contact) continue;
-      const std::uint32_t a = particles_[i].id, b = particles_[e.partner].id;
-      contacts.push_back({std::min(a, b), std::max(a, b), e.force});
+      contacts.push_back(common::contact_by_ids(particles_[i].id, particles_[e.partner].id, e.force));
     }
   }
   if (sorted) std::sort(contacts.begin(), contacts.end());
@@ -353,10 +309,7 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
   // Pairs with r^2 at or above this cannot have r < r0 after rounding of the sqrt.
   const double r0_squared_bound = r0 * r0 * (1.0 + 1e-12);
   const std::size_t first = range_begin(thread), last = range_end(thread);
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  for (std::size_t owner = static_cast<std::size_t>(thread) + 1; owner < threads; ++owner) {
-    deferred_[static_cast<std::size_t>(thread) * threads + owner].clear();
-  }
+  deferred_.clear(thread);
   std::uint64_t contacts = 0;
   const Particle* const particles = particles_.data();
   Vec3* const force = force_.data();
@@ -468,13 +421,11 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
         force[j] += pair_force;
       } else {
         // Partner owned by a higher thread: deferred (only when threads > 1).
-        std::size_t owner = static_cast<std::size_t>(thread) + 1;
-        while (j >= range_end(static_cast<int>(owner))) ++owner;
-        deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, pair_force});
+        deferred_.defer(ranges_, thread, j, pair_force.x(), pair_force.y(), pair_force.z());
       }
       if constexpr (Sample) {
         // Pairs out of contact add nothing, except a release correction.
-        if (c.force != 0.0) add_contact_sample(block_samples_[c.row / kBlock], c.separation, c.r_squared, c.force);
+        if (c.force != 0.0) add_contact_sample(block_samples_.of_slot(c.row), c.separation, c.r_squared, c.force);
       }
     }
     sweep_end = sweep_begin;
@@ -483,12 +434,12 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
 }
 
 void AosKernel::apply_deferred(int thread) {
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  const auto owner = static_cast<std::size_t>(thread);
-  // The nearest lower range holds the higher rows: its contributions come first.
-  for (std::size_t source = owner; source-- > 0;) {
-    for (const DeferredForce& d : deferred_[source * threads + owner]) force_[d.particle] += d.force;
-  }
+  deferred_.apply(thread, [this](const common::DeferredForces::Force& d) {
+    Vec3& f = force_[d.particle];
+    f.x() += d.x;
+    f.y() += d.y;
+    f.z() += d.z;
+  });
 }
 
 void AosKernel::sample_particles(int thread) {
@@ -497,97 +448,57 @@ void AosKernel::sample_particles(int thread) {
   for (std::size_t i = first; i < last; ++i) {
     const Particle& p = particles_[i];
     const Vec3 v_now = p.velocity + half_kick * force_[i];
-    add_particle_sample(block_samples_[i / kBlock], setup_.box, setup_.mass, p.position, v_now);
+    add_particle_sample(block_samples_.of_slot(i), setup_.box, setup_.mass, p.position, v_now);
   }
 }
+
+// The kernel's part of common::step_owner_ranges (range_step.hpp) at one
+// step's offset.
+template <class F>
+struct AosKernel::RangeStep {
+  AosKernel& kernel;
+  double offset;
+  std::uint64_t next_step;
+  std::vector<ContactRecord> history;  // of the list being replaced
+
+  double kick_range(int thread) {
+    return kernel.kick_drift_wrap(kernel.range_begin(thread), kernel.range_end(thread), offset);
+  }
+  bool list_may_be_stale(double largest) { return kernel.list_may_be_stale(largest, next_step); }
+  void rebuild_serially() { kernel.rebuild_serially(offset, kernel.current_contacts(false), next_step); }
+  void begin_rebuild() {
+    history = kernel.current_contacts(false);
+    kernel.begin_rebuild(history);
+  }
+  void build_rows(int thread) { kernel.build_rows(thread, offset); }
+  void finish_rebuild() { kernel.finish_rebuild(next_step); }
+  std::uint64_t evaluate_range(int thread) { return kernel.evaluate_range<F>(thread, offset); }
+  void apply_deferred(int thread) { kernel.apply_deferred(thread); }
+  void sample_particles(int thread) { kernel.sample_particles(thread); }
+};
 
 template <class F>
 StepSample AosKernel::step_with() {
   constexpr bool Sample = F::sampled;
-  const std::size_t n = particles_.size();
   const std::uint64_t next_step = step_ + 1;
-  const double offset = setup_.box.offset(next_step, setup_.dt);
-  if constexpr (Sample) {
-    for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
-  }
-
-  std::uint64_t contacts = 0;
-  if (setup_.threads == 1) {
-    if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
-      rebuild_serially(offset, current_contacts(false), next_step);
-    }
-    contacts = evaluate_range<F>(0, offset);
-    if constexpr (Sample) sample_particles(0);
-  } else {
-    std::vector<ContactRecord> history;
-#pragma omp parallel num_threads(setup_.threads)
-    {
-      const int thread = omp_get_thread_num();
-      thread_max_displacement_[static_cast<std::size_t>(thread)] =
-          kick_drift_wrap(range_begin(thread), range_end(thread), offset);
-#pragma omp barrier
-      double max_squared = 0.0;
-      for (const double d : thread_max_displacement_) max_squared = std::max(max_squared, d);
-      // Every thread reaches the same decision from the same numbers.
-      if (list_may_be_stale(max_squared, next_step)) {
-#pragma omp single
-        {
-          history = current_contacts(false);
-          begin_rebuild(history);
-        }  // implicit barrier
-        build_rows(thread, offset);
-#pragma omp barrier
-#pragma omp single
-        finish_rebuild(next_step);
-      }
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, offset);
-#pragma omp barrier
-      apply_deferred(thread);
-      // A thread's own particles are final once its deferred forces are in.
-      if constexpr (Sample) sample_particles(thread);
-    }
-    for (const std::uint64_t c : thread_contacts_) contacts += c;
-  }
+  RangeStep<F> range_step{*this, setup_.box.offset(next_step, setup_.dt), next_step, {}};
+  if constexpr (Sample) block_samples_.reset();
+  const std::uint64_t contacts = common::step_owner_ranges<Sample>(setup_.threads, range_results_, range_step);
   step_ = next_step;
   ++counters_.steps;
   counters_.contact_updates += contacts;
 
+  // Block order, whatever the thread count.
+  if constexpr (Sample) return block_samples_.collect(contacts);
   StepSample result;
-  if constexpr (Sample) {
-    reset_sample(result, setup_.profile_bins);
-    // Block order, whatever the thread count.
-    for (const StepSample& s : block_samples_) {
-      result.contact_virial += s.contact_virial;
-      result.kinetic += s.kinetic;
-      for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
-        result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
-        result.profile_count[b] += s.profile_count[b];
-      }
-    }
-  }
   result.contacts = contacts;
   return result;
 }
 
-// The pair loop and the deferred forces of step_with, at the current offset:
-// the same sums in the same order, so the net forces equal a step's bitwise.
 template <class F>
 void AosKernel::forces_with() {
-  const double offset = setup_.box.offset(step_, setup_.dt);
-  std::uint64_t contacts = 0;
-  if (setup_.threads == 1) {
-    contacts = evaluate_range<F>(0, offset);
-  } else {
-#pragma omp parallel num_threads(setup_.threads)
-    {
-      const int thread = omp_get_thread_num();
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, offset);
-#pragma omp barrier
-      apply_deferred(thread);
-    }
-    for (const std::uint64_t c : thread_contacts_) contacts += c;
-  }
-  counters_.contact_updates += contacts;
+  RangeStep<F> range_step{*this, setup_.box.offset(step_, setup_.dt), step_, {}};
+  counters_.contact_updates += common::forces_owner_ranges(setup_.threads, range_results_, range_step);
 }
 
 void AosKernel::evaluate_forces() {

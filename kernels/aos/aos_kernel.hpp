@@ -36,8 +36,11 @@
 #include <shearbench/kernels/kernel.hpp>
 
 #include "common/contact_coefficients.hpp"
+#include "common/block_samples.hpp"
 #include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
+#include "common/owner_ranges.hpp"
+#include "common/range_step.hpp"
 
 namespace shearbench {
 
@@ -86,11 +89,6 @@ class AosKernel {
     double force;              // f at the last evaluation (valid when in_contact)
   };
 
-  struct DeferredForce {
-    std::uint32_t particle;
-    Vec3 force;  // to add to the particle's net force
-  };
-
   // Pass 1 of the pair loop writes one of these per list entry of a sweep;
   // passes 2 and 3 read back the pairs that may be in contact.
   struct Candidate {
@@ -112,14 +110,18 @@ class AosKernel {
     std::vector<std::uint32_t> row_length;  // rebuild: entries per row
   };
 
-  static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
-  static constexpr std::size_t kSweep = 64;   // rows per pass of the pair loop; divides kBlock
+  static constexpr std::size_t kBlock = common::OwnerRanges::kBlock;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;                           // rows per pass of the pair loop; divides kBlock
 
   // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
   // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
   // image work.
   template <class F>
+  struct RangeStep;  // the kernel's part of the step (aos_kernel.cpp)
+  template <class F>
   StepSample step_with();
+  // The pair loop and the deferred forces of step_with, at the current offset:
+  // the same sums in the same order, so the net forces equal a step's bitwise.
   template <class F>
   void forces_with();
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
@@ -145,10 +147,8 @@ class AosKernel {
 
   // Thread t owns particles and rows [range_begin(t), range_end(t)).
   void split_ranges();
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept {
-    return range_first_[static_cast<std::size_t>(thread)];
-  }
-  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return ranges_.begin(thread); }
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
 
   KernelSetup setup_;
   AosOptions options_;
@@ -172,12 +172,11 @@ class AosKernel {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_members_;
   std::vector<Particle> sorted_;
-  std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
-  std::vector<StepSample> block_samples_;
-  std::vector<Scratch> scratch_;                 // per thread
-  std::vector<std::size_t> range_first_;         // threads + 1 range boundaries
-  std::vector<double> thread_max_displacement_;  // per thread
-  std::vector<std::uint64_t> thread_contacts_;   // per thread
+  common::DeferredForces deferred_;
+  common::BlockSamples block_samples_;
+  common::OwnerRanges ranges_;
+  std::vector<Scratch> scratch_;  // per thread
+  common::RangeResults range_results_;
 
   KernelCounters counters_;
 };

@@ -13,6 +13,9 @@
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
+#include "common/contact_state.hpp"
+#include "common/setup_check.hpp"
+
 namespace shearbench {
 namespace {
 
@@ -20,26 +23,6 @@ using cells_coloured::HistoryEntry;
 using cells_coloured::kMaxSegmentsPerRow;
 using cells_coloured::PairHistoryTable;
 using cells_coloured::Segment;
-
-const KernelSetup& checked(const KernelSetup& setup) {
-  if (setup.threads < 1 || setup.threads > ColouredCellKernel::max_threads) {
-    throw std::invalid_argument("threads = " + std::to_string(setup.threads) +
-                                " is out of range for kernel 'cells-coloured': it must be between 1 and " +
-                                std::to_string(ColouredCellKernel::max_threads));
-  }
-  if (!(setup.skin >= 0.0)) {
-    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
-  }
-  return setup;
-}
-
-void reset_sample(StepSample& s, std::size_t bins) {
-  s.contact_virial.setZero();
-  s.kinetic.setZero();
-  s.profile_velocity_sum.assign(bins, 0.0);
-  s.profile_count.assign(bins, 0.0);
-  s.contacts = 0;
-}
 
 // Stamps are renumbered well before they could wrap around.
 constexpr std::uint32_t kLastStamp = 0xfffffff0u;
@@ -52,18 +35,15 @@ void ColouredCellKernel::Particles::resize(std::size_t n) {
 }
 
 ColouredCellKernel::ColouredCellKernel(const KernelSetup& setup)
-    : setup_(checked(setup)),
+    : setup_(common::checked_setup(setup, name, max_threads)),
       coefficients_(setup_),
       grid_(setup.box, setup.law.contact_distance + setup.skin, 0),
-      threads_(static_cast<std::size_t>(setup.threads)) {}
+      threads_(static_cast<std::size_t>(setup.threads)),
+      block_samples_(setup_.profile_bins) {}
 
 void ColouredCellKernel::load(const SystemState& state) {
+  common::check_loadable(state);
   const std::size_t n = state.size();
-  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
-  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
-  for (const ContactRecord& c : state.contacts) {
-    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
-  }
   step_ = state.step;
   // Cells for this many particles (a dilute box gets wider cells).
   grid_ = cells_coloured::ColouredGrid(setup_.box, setup_.law.contact_distance + setup_.skin, n);
@@ -83,7 +63,7 @@ void ColouredCellKernel::load(const SystemState& state) {
   for (auto* v : {&fx_, &fy_, &fz_, &build_x_, &build_y_, &build_z_}) v->assign(n, 0.0);
   cell_of_.resize(n);
   source_slot_.resize(n);
-  block_samples_.resize((n + kBlock - 1) / kBlock);
+  block_samples_.resize(n);
 
   // Sort first (with no history), then key the loaded history by slot.
   history_[0].reset(n, 4);
@@ -114,8 +94,7 @@ void ColouredCellKernel::load(const SystemState& state) {
     rebuild(0, 1, offset);
   }
   for (int t = 0; t < setup_.threads; ++t) build_pairs(t, threads_[0]);
-  std::vector<std::uint32_t> slot_of(n);
-  for (std::size_t k = 0; k < n; ++k) slot_of[particles_.id[k]] = static_cast<std::uint32_t>(k);
+  const std::vector<std::uint32_t> slot_of = common::slots_of(particles_.id);
   std::vector<std::uint32_t> per_row(n, 0);
   for (const ContactRecord& c : state.contacts) ++per_row[std::min(slot_of[c.i], slot_of[c.j])];
   const std::size_t capacity = std::max<std::size_t>(4, n ? *std::max_element(per_row.begin(), per_row.end()) : 0);
@@ -127,8 +106,7 @@ void ColouredCellKernel::load(const SystemState& state) {
   }
 
   if (continuing) {
-    std::vector<std::uint32_t> saved_slot(n);
-    for (std::size_t k = 0; k < n; ++k) saved_slot[saved.id[k]] = static_cast<std::uint32_t>(k);
+    const std::vector<std::uint32_t> saved_slot = common::slots_of(saved.id);
     Particles& p = particles_;
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t from = saved_slot[p.id[k]];
@@ -145,20 +123,13 @@ void ColouredCellKernel::load(const SystemState& state) {
     return;
   }
 
-  // The net force at the loaded time, summed over the given contacts in their
-  // order, as the oracle does.
   const Particles& p = particles_;
-  for (const ContactRecord& c : state.contacts) {
-    const std::uint32_t i = slot_of[c.i], j = slot_of[c.j];
-    const Vec3 d = Vec3(p.x[j], p.y[j], p.z[j]) - Vec3(p.x[i], p.y[i], p.z[i]);
-    const Vec3 normal = minimum_image(setup_.box, offset, d).vector.normalized();
-    const Vec3 f = c.force * normal;
-    fx_[i] -= f.x();
-    fy_[i] -= f.y();
-    fz_[i] -= f.z();
-    fx_[j] += f.x();
-    fy_[j] += f.y();
-    fz_[j] += f.z();
+  const std::vector<Vec3> force = common::loaded_contact_forces(
+      state, setup_.box, offset, slot_of, [&](std::uint32_t k) { return Vec3(p.x[k], p.y[k], p.z[k]); });
+  for (std::size_t k = 0; k < n; ++k) {
+    fx_[k] = force[k].x();
+    fy_[k] = force[k].y();
+    fz_[k] = force[k].z();
   }
 }
 
@@ -180,8 +151,7 @@ void ColouredCellKernel::save(SystemState& state) const {
   const PairHistoryTable& table = history_[current_];
   for (std::size_t k = 0; k < n; ++k) {
     for (std::uint32_t e = 0, count = table.count(k, stamp_); e < count; ++e) {
-      const std::uint32_t a = p.id[k], b = p.id[table.partner(k, e)];
-      state.contacts.push_back({std::min(a, b), std::max(a, b), table.force(k, e)});
+      state.contacts.push_back(common::contact_by_ids(p.id[k], p.id[table.partner(k, e)], table.force(k, e)));
     }
   }
   std::sort(state.contacts.begin(), state.contacts.end());
@@ -658,8 +628,8 @@ void ColouredCellKernel::sample_block(std::size_t block) {
   const std::size_t n = particles_.id.size();
   const double half_kick = 0.5 * setup_.dt * (1.0 / setup_.mass);
   const double offset = setup_.box.offset(step_, setup_.dt);
-  StepSample& s = block_samples_[block];
-  reset_sample(s, setup_.profile_bins);
+  block_samples_.reset(block);
+  StepSample& s = block_samples_.block(block);
   const Particles& p = particles_;
   for (std::size_t k = block * kBlock, end = std::min(n, (block + 1) * kBlock); k < end; ++k) {
     Vec3 x(p.x[k], p.y[k], p.z[k]);
@@ -789,15 +759,10 @@ StepSample ColouredCellKernel::step_with() {
 
   StepSample result;
   if constexpr (Sample) {
-    reset_sample(result, setup_.profile_bins);
+    // The blocks (kinetic and profile; their contact virial is zero), then the
+    // contact virial per base, in index order.
+    result = block_samples_.collect(contacts);
     for (const UnitScratch& u : units_) result.contact_virial += u.sample.contact_virial;
-    for (const StepSample& s : block_samples_) {
-      result.kinetic += s.kinetic;
-      for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
-        result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
-        result.profile_count[b] += s.profile_count[b];
-      }
-    }
   }
   result.contacts = contacts;
   return result;

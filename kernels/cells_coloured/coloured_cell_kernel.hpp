@@ -93,6 +93,7 @@
 
 #include "cells_coloured/coloured_grid.hpp"
 #include "cells_coloured/pair_history.hpp"
+#include "common/block_samples.hpp"
 #include "common/contact_coefficients.hpp"
 
 namespace shearbench {
@@ -155,7 +156,7 @@ class ColouredCellKernel {
     double max_displacement_squared = 0.0;
   };
 
-  static constexpr std::size_t kBlock = 256;  // slots per sampling block
+  static constexpr std::size_t kBlock = common::BlockSamples::kBlock;  // slots per sampling block
 
   // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
   // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
@@ -215,7 +216,7 @@ class ColouredCellKernel {
   std::vector<UnitScratch> units_;
   std::vector<std::uint32_t> colour_split_;  // per colour, threads + 1 bounds into its bases
   std::vector<ThreadScratch> threads_;
-  std::vector<StepSample> block_samples_;
+  common::BlockSamples block_samples_;
   bool stale_ = false;
 
   KernelCounters counters_;

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/setup_check.hpp"
+
 namespace shearbench::cells_coloured {
 namespace {
 
@@ -24,11 +26,7 @@ std::uint32_t index_colour(std::uint32_t k, std::uint32_t n) noexcept {
 
 ColouredGrid::ColouredGrid(const LeesEdwardsBox& box, double reach, std::size_t particles)
     : side_(box.side), reach_(reach) {
-  if (!(reach > 0.0) || !(box.side > 2.0 * reach)) {
-    throw std::invalid_argument("box side L = " + std::to_string(box.side) +
-                                " is too small for the cell reach r0 + skin = " + std::to_string(reach) +
-                                ": it must exceed 2 (r0 + skin) so that a pair sees one image");
-  }
+  common::check_reach(box, reach);
   n_ = common::grid_cells_per_side(side_, reach, particles, 2);
   width_ = side_ / n_;
   inverse_width_ = n_ / side_;

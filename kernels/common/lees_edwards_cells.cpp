@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/setup_check.hpp"
+
 namespace shearbench::common {
 namespace {
 
@@ -24,11 +26,7 @@ std::uint32_t grid_cells_per_side(double side, double reach, std::size_t particl
 
 LeesEdwardsCells::LeesEdwardsCells(const LeesEdwardsBox& box, double cutoff, std::size_t particles)
     : side_(box.side), cutoff_(cutoff) {
-  if (!(cutoff > 0.0) || !(box.side > 2.0 * cutoff)) {
-    throw std::invalid_argument("box side L = " + std::to_string(box.side) +
-                                " is too small for the neighbour cutoff r0 + skin = " + std::to_string(cutoff) +
-                                ": it must exceed 2 (r0 + skin) so that a pair sees one image");
-  }
+  check_reach(box, cutoff);
   const std::uint32_t n = grid_cells_per_side(side_, cutoff, particles, 1);
   cells_ = {n, n, n};
   for (int d = 0; d < 3; ++d) inverse_width_[d] = static_cast<double>(cells_[d]) / side_;

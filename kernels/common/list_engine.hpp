@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "common/list_kernel.hpp"
+#include "common/range_step.hpp"
 
 namespace shearbench::common {
 
@@ -47,53 +48,49 @@ std::uint64_t ListKernel<Pairs, Traits>::evaluate_range(int thread, const PairCo
   return contacts;
 }
 
+// The kernel's part of step_owner_ranges (range_step.hpp) at one step's
+// offset. With more than one thread each thread's kick and pair loop are timed
+// for the next split by work (ListSystem::split_by_work).
+template <class Pairs, class Traits>
+template <class F>
+struct ListKernel<Pairs, Traits>::RangeStep {
+  ListKernel& kernel;
+  double offset;
+  std::uint64_t next_step;
+  PairConstants constants;
+
+  double kick_range(int thread) {
+    if (kernel.setup_.threads == 1) return kernel.kick_drift_wrap(0, kernel.size(), offset);
+    const double start = omp_get_wtime();
+    const double largest = kernel.kick_drift_wrap(kernel.range_begin(thread), kernel.range_end(thread), offset);
+    kernel.thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - start;
+    return largest;
+  }
+  bool list_may_be_stale(double largest) { return kernel.list_may_be_stale(largest, next_step); }
+  void rebuild_serially() { kernel.rebuild_serially(offset, kernel.contacts_for_rebuild(), next_step); }
+  void begin_rebuild() { kernel.begin_rebuild(kernel.contacts_for_rebuild()); }
+  void build_rows(int thread) { kernel.build_rows(thread, offset); }
+  void finish_rebuild() { kernel.finish_rebuild(next_step); }
+  std::uint64_t evaluate_range(int thread) {
+    if (kernel.setup_.threads == 1) return kernel.template evaluate_range<F>(0, constants);
+    const double start = omp_get_wtime();
+    const std::uint64_t contacts = kernel.template evaluate_range<F>(thread, constants);
+    kernel.thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - start;
+    return contacts;
+  }
+  void apply_deferred(int thread) { kernel.apply_deferred(thread); }
+  void sample_particles(int thread) { kernel.sample_particles(thread); }
+};
+
 template <class Pairs, class Traits>
 template <class F>
 StepSample ListKernel<Pairs, Traits>::step_with() {
   constexpr bool Sample = F::sampled;
-  const std::size_t n = size();
   const std::uint64_t next_step = step_ + 1;
   const double offset = setup_.box.offset(next_step, setup_.dt);
-  const PairConstants constants = pair_constants(offset);
+  RangeStep<F> range_step{*this, offset, next_step, pair_constants(offset)};
   if constexpr (Sample) reset_block_samples();
-
-  std::uint64_t contacts = 0;
-  if (setup_.threads == 1) {
-    if (list_may_be_stale(kick_drift_wrap(0, n, offset), next_step)) {
-      rebuild_serially(offset, contacts_for_rebuild(), next_step);
-    }
-    contacts = evaluate_range<F>(0, constants);
-    if constexpr (Sample) sample_particles(0);
-  } else {
-#pragma omp parallel num_threads(setup_.threads)
-    {
-      const int thread = omp_get_thread_num();
-      const double kick_start = omp_get_wtime();
-      thread_max_displacement_[static_cast<std::size_t>(thread)] =
-          kick_drift_wrap(range_begin(thread), range_end(thread), offset);
-      thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - kick_start;
-#pragma omp barrier
-      double max_squared = 0.0;
-      for (const double d : thread_max_displacement_) max_squared = std::max(max_squared, d);
-      // Every thread reaches the same decision from the same numbers.
-      if (list_may_be_stale(max_squared, next_step)) {
-#pragma omp single
-        begin_rebuild(contacts_for_rebuild());  // implicit barrier
-        build_rows(thread, offset);
-#pragma omp barrier
-#pragma omp single
-        finish_rebuild(next_step);
-      }
-      const double pairs_start = omp_get_wtime();
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, constants);
-      thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - pairs_start;
-#pragma omp barrier
-      apply_deferred(thread);
-      // A thread's own particles are final once its deferred forces are in.
-      if constexpr (Sample) sample_particles(thread);
-    }
-    for (const std::uint64_t c : thread_contacts_) contacts += c;
-  }
+  const std::uint64_t contacts = step_owner_ranges<Sample>(setup_.threads, range_results_, range_step);
   step_ = next_step;
   ++counters_.steps;
   counters_.contact_updates += contacts;
@@ -106,21 +103,9 @@ StepSample ListKernel<Pairs, Traits>::step_with() {
 template <class Pairs, class Traits>
 template <class F>
 void ListKernel<Pairs, Traits>::forces_with() {
-  const PairConstants constants = pair_constants(setup_.box.offset(step_, setup_.dt));
-  std::uint64_t contacts = 0;
-  if (setup_.threads == 1) {
-    contacts = evaluate_range<F>(0, constants);
-  } else {
-#pragma omp parallel num_threads(setup_.threads)
-    {
-      const int thread = omp_get_thread_num();
-      thread_contacts_[static_cast<std::size_t>(thread)] = evaluate_range<F>(thread, constants);
-#pragma omp barrier
-      apply_deferred(thread);
-    }
-    for (const std::uint64_t c : thread_contacts_) contacts += c;
-  }
-  counters_.contact_updates += contacts;
+  const double offset = setup_.box.offset(step_, setup_.dt);
+  RangeStep<F> range_step{*this, offset, step_, pair_constants(offset)};
+  counters_.contact_updates += forces_owner_ranges(setup_.threads, range_results_, range_step);
 }
 
 }  // namespace shearbench::common

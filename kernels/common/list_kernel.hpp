@@ -55,6 +55,8 @@ class ListKernel : public Traits, public ListSystem {
  private:
   // F is a StepFeatures (step_features.hpp), chosen once per step.
   template <class F>
+  struct RangeStep;  // the kernel's part of the step (list_engine.hpp)
+  template <class F>
   std::uint64_t evaluate_range(int thread, const PairConstants& constants);
   template <class F>
   StepSample step_with();

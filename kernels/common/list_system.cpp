@@ -10,29 +10,11 @@
 #include <shearbench/physics/list_staleness.hpp>
 
 #include "common/contact_coefficients.hpp"
+#include "common/contact_state.hpp"
+#include "common/setup_check.hpp"
 
 namespace shearbench::common {
 namespace {
-
-const KernelSetup& checked(const KernelSetup& setup, std::string_view kernel_name, int max_threads) {
-  if (setup.threads < 1 || setup.threads > max_threads) {
-    throw std::invalid_argument("threads = " + std::to_string(setup.threads) + " is out of range for kernel '" +
-                                std::string(kernel_name) + "': it must be between 1 and " +
-                                std::to_string(max_threads));
-  }
-  if (!(setup.skin >= 0.0)) {
-    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
-  }
-  return setup;
-}
-
-void reset_sample(StepSample& s, std::size_t bins) {
-  s.contact_virial.setZero();
-  s.kinetic.setZero();
-  s.profile_velocity_sum.assign(bins, 0.0);
-  s.profile_count.assign(bins, 0.0);
-  s.contacts = 0;
-}
 
 constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
 
@@ -49,19 +31,19 @@ void SweepScratch::reserve(std::size_t entries) {
 }
 
 ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
-    : setup_(checked(setup, kernel_name, max_threads)),
+    : setup_(checked_setup(setup, kernel_name, max_threads)),
       kernel_name_(kernel_name),
       run_constants_(run_constants(setup_)),
-      cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
+      cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
+      ranges_(setup_.threads),
+      deferred_(setup_.threads),
+      block_samples_(setup_.profile_bins),
+      range_results_(setup_.threads) {
   const auto t = static_cast<std::size_t>(setup_.threads);
-  deferred_.resize(t * t);
   sweep_scratch_.resize(t);
   row_scratch_.resize(t);
-  split_.assign(t + 1, 0);
   split_work_.assign(t, 0.0);
   thread_busy_seconds_.assign(t, 0.0);
-  thread_max_displacement_.assign(t, 0.0);
-  thread_contacts_.assign(t, 0);
 }
 
 void ListSystem::size_cells(std::size_t particles) {
@@ -104,10 +86,7 @@ void ListSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellR
 }
 
 void ListSystem::split_by_particles() {
-  const std::size_t n = size();
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  for (std::size_t t = 0; t <= threads; ++t) split_[t] = std::min(blocks * t / threads * kBlock, n);
+  ranges_.split_by_particles(size());
   std::fill(split_work_.begin(), split_work_.end(), 0.0);
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
@@ -133,12 +112,9 @@ void ListSystem::split_by_work() {
     share = std::clamp(cost1 / (cost0 + cost1), 0.35, 0.65);
   }
   const double target = share * total;
-  std::size_t block = 0;
-  while (block < blocks && work_below(block + 1) <= target) ++block;
-  // The nearer of the two block boundaries around the target.
-  if (block < blocks && work_below(block + 1) - target < target - work_below(block)) ++block;
-  split_ = {0, std::min(block * kBlock, n), n};
-  split_work_ = {work_below(block), total - work_below(block)};
+  ranges_.split_by_work(n, work_below, [target](int /*boundary*/) { return target; });
+  const double below = work_below((ranges_.begin(1) + kBlock - 1) / kBlock);
+  split_work_ = {below, total - below};
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
@@ -160,12 +136,8 @@ PairConstants ListSystem::run_constants(const KernelSetup& setup) {
 }
 
 void ListSystem::load(const SystemState& state) {
+  check_loadable(state);
   const std::size_t n = state.size();
-  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
-  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
-  for (const ContactRecord& c : state.contacts) {
-    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
-  }
   step_ = state.step;
   size_cells(n);
   for (AlignedVector<double>* a :
@@ -183,29 +155,17 @@ void ListSystem::load(const SystemState& state) {
     id_[k] = static_cast<std::uint32_t>(k);
   }
   build_position_.assign(n, Vec3::Zero());
-  block_samples_.resize((n + kBlock - 1) / kBlock);
+  block_samples_.resize(n);
   split_by_particles();
-  const KernelContinuation& saved = state.continuation;
-  if (continues_from(saved, kernel_name_, n) && saved.build_height.size() == n &&
-      saved.nonaffine_displacement.size() == n) {
+  if (continues_list(state.continuation, kernel_name_, n)) {
     load_continuation(state);
     return;
   }
   const double offset = setup_.box.offset(step_, setup_.dt);
   rebuild_serially(offset, state.contacts, step_);
 
-  // The net force at the loaded time, summed over the given contacts in their
-  // order, as the oracle does, so that the first kick is bitwise the oracle's.
-  std::vector<std::uint32_t> storage_of(n);
-  for (std::size_t k = 0; k < n; ++k) storage_of[id_[k]] = static_cast<std::uint32_t>(k);
-  std::vector<Vec3> force(n, Vec3::Zero());
-  for (const ContactRecord& c : state.contacts) {
-    const std::uint32_t i = storage_of[c.i], j = storage_of[c.j];
-    const Separation sep = minimum_image(setup_.box, offset, Vec3(x_[j], y_[j], z_[j]) - Vec3(x_[i], y_[i], z_[i]));
-    const Vec3 normal = sep.vector.normalized();
-    force[i] -= c.force * normal;
-    force[j] += c.force * normal;
-  }
+  const std::vector<Vec3> force = loaded_contact_forces(state, setup_.box, offset, slots_of(id_),
+                                                        [&](std::uint32_t k) { return Vec3(x_[k], y_[k], z_[k]); });
   for (std::size_t k = 0; k < n; ++k) {
     fx_[k] = force[k].x();
     fy_[k] = force[k].y();
@@ -230,8 +190,7 @@ void ListSystem::load_continuation(const SystemState& state) {
   rebuild_serially(setup_.box.offset(c.build_step, setup_.dt), state.contacts, c.build_step);
   // Then the particles as they are now, slot by slot (by id, should the
   // re-sort have moved one).
-  std::vector<std::uint32_t> slot_of(n);
-  for (std::size_t k = 0; k < n; ++k) slot_of[c.id[k]] = static_cast<std::uint32_t>(k);
+  const std::vector<std::uint32_t> slot_of = slots_of(c.id);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t from = slot_of[id_[k]];
     x_[k] = c.position[from].x();
@@ -256,8 +215,7 @@ void ListSystem::collect_contacts(std::vector<ContactRecord>& out) const {
   for (std::size_t e = 0; e < entries; ++e) {
     const double f = history_[e];
     if (std::isnan(f)) continue;
-    const std::uint32_t a = id_[entry_row_[e]], b = id_[partner_[e]];
-    out.push_back({std::min(a, b), std::max(a, b), f});
+    out.push_back(contact_by_ids(id_[entry_row_[e]], id_[partner_[e]], f));
   }
 }
 
@@ -543,18 +501,12 @@ double ListSystem::kick_drift_wrap(std::size_t first, std::size_t last, double o
   return std::bit_cast<double>(max_bits);
 }
 
-void ListSystem::clear_deferred(int thread) {
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  for (std::size_t owner = static_cast<std::size_t>(thread) + 1; owner < threads; ++owner) {
-    deferred_[static_cast<std::size_t>(thread) * threads + owner].clear();
-  }
-}
+void ListSystem::clear_deferred(int thread) { deferred_.clear(thread); }
 
 template <bool Sample>
 std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
-                                          const SweepScratch& scratch, std::uint32_t kept) {
+                                           const SweepScratch& scratch, std::uint32_t kept) {
   const std::size_t last = range_end(thread);
-  const auto threads = static_cast<std::size_t>(setup_.threads);
   const std::uint32_t* const row = scratch.row.data();
   const std::uint32_t* const partner = scratch.partner.data();
   const double* const pair_x = scratch.pair_force_x.data();
@@ -595,9 +547,7 @@ std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, 
       fz[j] += pz;
     } else {
       // Partner owned by a higher thread: deferred (only when threads > 1).
-      std::size_t owner = static_cast<std::size_t>(thread) + 1;
-      while (j >= range_end(static_cast<int>(owner))) ++owner;
-      deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, px, py, pz});
+      deferred_.defer(ranges_, thread, j, px, py, pz);
     }
     if constexpr (Sample) {
       // add_contact_sample: (f / r) d d^T = (f n) d^T. Every kept pair: one
@@ -605,32 +555,23 @@ std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, 
       // the release correction of corrected events, which the oracle samples.
       const Vec3 pair_force(px, py, pz);
       const Vec3 d(scratch.separation_x[k], scratch.separation_y[k], scratch.separation_z[k]);
-      block_samples_[i / kBlock].contact_virial.noalias() += pair_force * d.transpose();
+      block_samples_.of_slot(i).contact_virial.noalias() += pair_force * d.transpose();
     }
   }
   return scratch.contacts;
 }
 
 template std::uint64_t ListSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
-                                                          std::uint32_t);
+                                                           std::uint32_t);
 template std::uint64_t ListSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
-                                                         std::uint32_t);
+                                                          std::uint32_t);
 
 void ListSystem::apply_deferred(int thread) {
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  const auto owner = static_cast<std::size_t>(thread);
-  // The nearest lower range holds the higher rows: its contributions come first.
-  for (std::size_t source = owner; source-- > 0;) {
-    for (const DeferredForce& d : deferred_[source * threads + owner]) {
-      fx_[d.particle] += d.x;
-      fy_[d.particle] += d.y;
-      fz_[d.particle] += d.z;
-    }
-  }
-}
-
-void ListSystem::reset_block_samples() {
-  for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
+  deferred_.apply(thread, [this](const DeferredForces::Force& d) {
+    fx_[d.particle] += d.x;
+    fy_[d.particle] += d.y;
+    fz_[d.particle] += d.z;
+  });
 }
 
 void ListSystem::sample_particles(int thread) {
@@ -638,24 +579,8 @@ void ListSystem::sample_particles(int thread) {
   const std::size_t first = range_begin(thread), last = range_end(thread);
   for (std::size_t i = first; i < last; ++i) {
     const Vec3 v_now = Vec3(vx_[i], vy_[i], vz_[i]) + half_kick * Vec3(fx_[i], fy_[i], fz_[i]);
-    add_particle_sample(block_samples_[i / kBlock], setup_.box, setup_.mass, Vec3(x_[i], y_[i], z_[i]), v_now);
+    add_particle_sample(block_samples_.of_slot(i), setup_.box, setup_.mass, Vec3(x_[i], y_[i], z_[i]), v_now);
   }
-}
-
-StepSample ListSystem::collect_samples(std::uint64_t contacts) const {
-  StepSample result;
-  reset_sample(result, setup_.profile_bins);
-  // Block order, whatever the thread count.
-  for (const StepSample& s : block_samples_) {
-    result.contact_virial += s.contact_virial;
-    result.kinetic += s.kinetic;
-    for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
-      result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
-      result.profile_count[b] += s.profile_count[b];
-    }
-  }
-  result.contacts = contacts;
-  return result;
 }
 
 }  // namespace shearbench::common

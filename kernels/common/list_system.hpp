@@ -45,8 +45,13 @@
 #include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
 #include "common/aligned_vector.hpp"
+#include "common/block_samples.hpp"
+#include "common/owner_ranges.hpp"
+#include "common/range_step.hpp"
 
 namespace shearbench::common {
+
+static_assert(BlockSamples::kBlock == OwnerRanges::kBlock, "a sampling block has one owner");
 
 // Everything the pair loop needs that is fixed for one step: all but the
 // offset are fixed for the run (ListSystem::run_constants).
@@ -111,8 +116,8 @@ struct SweepScratch {
 
 class ListSystem {
  public:
-  static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
-  static constexpr std::size_t kSweep = 64;   // rows per sweep of the pair loop; divides kBlock
+  static constexpr std::size_t kBlock = OwnerRanges::kBlock;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;                   // rows per sweep of the pair loop; divides kBlock
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
@@ -124,11 +129,6 @@ class ListSystem {
   [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  protected:
-  struct DeferredForce {
-    std::uint32_t particle;
-    double x, y, z;  // to add to the particle's net force
-  };
-
   // The run's constants with this step's Lees-Edwards offset.
   [[nodiscard]] PairConstants pair_constants(double offset) const noexcept {
     PairConstants k = run_constants_;
@@ -165,8 +165,8 @@ class ListSystem {
   void clear_deferred(int thread);
   void apply_deferred(int thread);
   void sample_particles(int thread);
-  void reset_block_samples();
-  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const;
+  void reset_block_samples() { block_samples_.reset(); }
+  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const { return block_samples_.collect(contacts); }
 
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
@@ -181,8 +181,8 @@ class ListSystem {
   // thread's share weighted by its measured time per unit of work since the
   // last split (the range that reads across both boundaries pays for the
   // other core's cache lines). Any split gives bitwise the same results.
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return split_[static_cast<std::size_t>(thread)]; }
-  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return ranges_.begin(thread); }
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
   void split_by_particles();
   void split_by_work();
   [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
@@ -209,14 +209,13 @@ class ListSystem {
   AlignedVector<double> history_;
   std::uint64_t build_step_ = 0;
 
-  std::vector<std::size_t> split_;                    // threads + 1 range boundaries
-  std::vector<double> split_work_;                    // work of each range at the split
-  std::vector<double> thread_busy_seconds_;           // kick and pair loop since the split, per thread
-  std::vector<SweepScratch> sweep_scratch_;           // per thread
-  std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
-  std::vector<StepSample> block_samples_;
-  std::vector<double> thread_max_displacement_;  // per thread
-  std::vector<std::uint64_t> thread_contacts_;   // per thread
+  OwnerRanges ranges_;
+  DeferredForces deferred_;
+  BlockSamples block_samples_;
+  std::vector<double> split_work_;           // work of each range at the split
+  std::vector<double> thread_busy_seconds_;  // kick and pair loop since the split, per thread
+  std::vector<SweepScratch> sweep_scratch_;  // per thread
+  RangeResults range_results_;
   KernelCounters counters_;
 
  private:

@@ -44,8 +44,9 @@ namespace simd {
 template <class Real>
 struct ExplicitSimdPairs {
   template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
-  static std::uint32_t evaluate(const common::PairConstants& k, const common::ParticleView& p, const common::ListView& list,
-                                std::uint32_t begin, std::uint32_t end, common::SweepScratch& s);
+  static std::uint32_t evaluate(const common::PairConstants& k, const common::ParticleView& p,
+                                const common::ListView& list, std::uint32_t begin, std::uint32_t end,
+                                common::SweepScratch& s);
 };
 
 // The traits of the `simd` and `simd-float` kernels (list_kernel.hpp).

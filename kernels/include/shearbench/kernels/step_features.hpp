@@ -32,8 +32,9 @@ decltype(auto) with_shear_and_sampling(const KernelSetup& setup, bool sample, F&
 // Events a kernel does not implement (Supported, a contact_events_of bit set)
 // are never instantiated: the registry refuses them before a kernel is made.
 template <unsigned Supported, ContactEvents Events>
-inline constexpr ContactEvents kSupportedOrTouch =
-    ((Supported >> static_cast<unsigned>(Events)) & 1u) != 0 ? Events : ContactEvents::touch;
+inline constexpr ContactEvents kSupportedOrTouch = ((Supported >> static_cast<unsigned>(Events)) & 1u) != 0
+                                                       ? Events
+                                                       : ContactEvents::touch;
 
 }  // namespace detail
 
@@ -47,14 +48,14 @@ decltype(auto) with_step_features(const KernelSetup& setup, bool sample, F&& f) 
     return detail::with_shear_and_sampling<ContactModel::parallel, ContactEvents::touch>(setup, sample, f);
   }
   switch (setup.scheme.events) {
-    case ContactEvents::step:
-      return detail::with_shear_and_sampling<ContactModel::series,
-                                             detail::kSupportedOrTouch<Supported, ContactEvents::step>>(setup, sample,
-                                                                                                        f);
-    case ContactEvents::corrected:
-      return detail::with_shear_and_sampling<ContactModel::series,
-                                             detail::kSupportedOrTouch<Supported, ContactEvents::corrected>>(
-          setup, sample, f);
+    case ContactEvents::step: {
+      constexpr ContactEvents kEvents = detail::kSupportedOrTouch<Supported, ContactEvents::step>;
+      return detail::with_shear_and_sampling<ContactModel::series, kEvents>(setup, sample, f);
+    }
+    case ContactEvents::corrected: {
+      constexpr ContactEvents kEvents = detail::kSupportedOrTouch<Supported, ContactEvents::corrected>;
+      return detail::with_shear_and_sampling<ContactModel::series, kEvents>(setup, sample, f);
+    }
     case ContactEvents::touch:
       break;
   }
