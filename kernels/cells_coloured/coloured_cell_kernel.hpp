@@ -93,6 +93,8 @@
 
 #include "cells_coloured/coloured_grid.hpp"
 #include "cells_coloured/pair_history.hpp"
+#include "common/block_samples.hpp"
+#include "common/contact_coefficients.hpp"
 
 namespace shearbench {
 
@@ -154,10 +156,11 @@ class ColouredCellKernel {
     double max_displacement_squared = 0.0;
   };
 
-  static constexpr std::size_t kBlock = 256;  // slots per sampling block
+  static constexpr std::size_t kBlock = common::BlockSamples::kBlock;  // slots per sampling block
 
-  // F is a physics/features.hpp Features<Model, Sheared, Sampled>, chosen once
-  // per step: an unsheared box's pair loop has no Lees-Edwards image work.
+  // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
+  // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
+  // image work.
   template <class F>
   StepSample step_with();
   template <class F>
@@ -186,16 +189,11 @@ class ColouredCellKernel {
 
   template <ContactModel Model>
   [[nodiscard]] const ContactUpdate<Model>& contact_update() const noexcept {
-    if constexpr (Model == ContactModel::series) {
-      return series_update_;
-    } else {
-      return parallel_update_;
-    }
+    return coefficients_.of<Model>();
   }
 
   KernelSetup setup_;
-  ContactUpdate<ContactModel::series> series_update_;
-  ContactUpdate<ContactModel::parallel> parallel_update_;
+  common::ContactCoefficients coefficients_;  // of the run
   cells_coloured::ColouredGrid grid_;
   std::uint64_t step_ = 0;
   std::uint64_t build_step_ = 0;  // step of the last rebuild
@@ -218,7 +216,7 @@ class ColouredCellKernel {
   std::vector<UnitScratch> units_;
   std::vector<std::uint32_t> colour_split_;  // per colour, threads + 1 bounds into its bases
   std::vector<ThreadScratch> threads_;
-  std::vector<StepSample> block_samples_;
+  common::BlockSamples block_samples_;
   bool stale_ = false;
 
   KernelCounters counters_;

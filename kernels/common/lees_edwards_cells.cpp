@@ -1,11 +1,13 @@
-#include "aos/lees_edwards_cells.hpp"
+#include "common/lees_edwards_cells.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-namespace shearbench::aos {
+#include "common/setup_check.hpp"
+
+namespace shearbench::common {
 namespace {
 
 std::int64_t wrap_index(std::int64_t c, std::uint32_t n) noexcept {
@@ -24,11 +26,7 @@ std::uint32_t grid_cells_per_side(double side, double reach, std::size_t particl
 
 LeesEdwardsCells::LeesEdwardsCells(const LeesEdwardsBox& box, double cutoff, std::size_t particles)
     : side_(box.side), cutoff_(cutoff) {
-  if (!(cutoff > 0.0) || !(box.side > 2.0 * cutoff)) {
-    throw std::invalid_argument("box side L = " + std::to_string(box.side) +
-                                " is too small for the neighbour cutoff r0 + skin = " + std::to_string(cutoff) +
-                                ": it must exceed 2 (r0 + skin) so that a pair sees one image");
-  }
+  check_reach(box, cutoff);
   const std::uint32_t n = grid_cells_per_side(side_, cutoff, particles, 1);
   cells_ = {n, n, n};
   for (int d = 0; d < 3; ++d) inverse_width_[d] = static_cast<double>(cells_[d]) / side_;
@@ -78,4 +76,4 @@ void LeesEdwardsCells::candidate_cells(std::uint32_t cell, double offset, std::v
   }
 }
 
-}  // namespace shearbench::aos
+}  // namespace shearbench::common

@@ -1,4 +1,4 @@
-#include "soa/soa_system.hpp"
+#include "common/list_system.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -9,28 +9,12 @@
 
 #include <shearbench/physics/list_staleness.hpp>
 
-namespace shearbench::soa {
+#include "common/contact_coefficients.hpp"
+#include "common/contact_state.hpp"
+#include "common/setup_check.hpp"
+
+namespace shearbench::common {
 namespace {
-
-const KernelSetup& checked(const KernelSetup& setup, std::string_view kernel_name, int max_threads) {
-  if (setup.threads < 1 || setup.threads > max_threads) {
-    throw std::invalid_argument("threads = " + std::to_string(setup.threads) + " is out of range for kernel '" +
-                                std::string(kernel_name) + "': it must be between 1 and " +
-                                std::to_string(max_threads));
-  }
-  if (!(setup.skin >= 0.0)) {
-    throw std::invalid_argument("skin = " + std::to_string(setup.skin) + " is out of range: it must be >= 0");
-  }
-  return setup;
-}
-
-void reset_sample(StepSample& s, std::size_t bins) {
-  s.contact_virial.setZero();
-  s.kinetic.setZero();
-  s.profile_velocity_sum.assign(bins, 0.0);
-  s.profile_count.assign(bins, 0.0);
-  s.contacts = 0;
-}
 
 constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
 
@@ -46,23 +30,24 @@ void SweepScratch::reserve(std::size_t entries) {
   for (AlignedVector<std::uint32_t>* a : {&kept, &row, &partner}) a->assign(n, 0);
 }
 
-SoaSystem::SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
-    : setup_(checked(setup, kernel_name, max_threads)),
+ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
+    : setup_(checked_setup(setup, kernel_name, max_threads)),
       kernel_name_(kernel_name),
-      cells_(setup.box, setup.law.contact_distance + setup.skin, 0) {
+      run_constants_(run_constants(setup_)),
+      cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
+      ranges_(setup_.threads),
+      deferred_(setup_.threads),
+      block_samples_(setup_.profile_bins),
+      range_results_(setup_.threads) {
   const auto t = static_cast<std::size_t>(setup_.threads);
-  deferred_.resize(t * t);
   sweep_scratch_.resize(t);
   row_scratch_.resize(t);
-  split_.assign(t + 1, 0);
   split_work_.assign(t, 0.0);
   thread_busy_seconds_.assign(t, 0.0);
-  thread_max_displacement_.assign(t, 0.0);
-  thread_contacts_.assign(t, 0);
 }
 
-void SoaSystem::size_cells(std::size_t particles) {
-  cells_ = aos::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
+void ListSystem::size_cells(std::size_t particles) {
+  cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
   stencil_runs_.clear();
   // The stencils of the cells whose z neighbours are all inside the box do not
   // depend on the Lees-Edwards offset: computed once. Those of the two layers
@@ -84,7 +69,7 @@ void SoaSystem::size_cells(std::size_t particles) {
   }
 }
 
-void SoaSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
+void ListSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
   // Mostly in order already (z, y, x): typically 9 runs of 3 cells. Repeats
   // (candidate_cells lists each cell once; kept out here all the same) would
   // list a pair twice.
@@ -100,16 +85,13 @@ void SoaSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRu
   }
 }
 
-void SoaSystem::split_by_particles() {
-  const std::size_t n = size();
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  for (std::size_t t = 0; t <= threads; ++t) split_[t] = std::min(blocks * t / threads * kBlock, n);
+void ListSystem::split_by_particles() {
+  ranges_.split_by_particles(size());
   std::fill(split_work_.begin(), split_work_.end(), 0.0);
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
-void SoaSystem::split_by_work() {
+void ListSystem::split_by_work() {
   const std::size_t n = size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   auto work_below = [&](std::size_t block) {
@@ -130,41 +112,32 @@ void SoaSystem::split_by_work() {
     share = std::clamp(cost1 / (cost0 + cost1), 0.35, 0.65);
   }
   const double target = share * total;
-  std::size_t block = 0;
-  while (block < blocks && work_below(block + 1) <= target) ++block;
-  // The nearer of the two block boundaries around the target.
-  if (block < blocks && work_below(block + 1) - target < target - work_below(block)) ++block;
-  split_ = {0, std::min(block * kBlock, n), n};
-  split_work_ = {work_below(block), total - work_below(block)};
+  ranges_.split_by_work(n, work_below, [target](int /*boundary*/) { return target; });
+  const double below = work_below((ranges_.begin(1) + kBlock - 1) / kBlock);
+  split_work_ = {below, total - below};
   std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
 }
 
-PairConstants SoaSystem::pair_constants(double offset) const {
+PairConstants ListSystem::run_constants(const KernelSetup& setup) {
   PairConstants k;
-  k.side = setup_.box.side;
-  k.inverse_side = 1.0 / setup_.box.side;
-  k.offset = offset;
-  k.image_velocity = setup_.box.image_velocity();
-  k.dt = setup_.dt;
-  k.contact_distance = setup_.law.contact_distance;
+  k.side = setup.box.side;
+  k.inverse_side = 1.0 / setup.box.side;
+  k.image_velocity = setup.box.image_velocity();
+  k.dt = setup.dt;
+  k.contact_distance = setup.law.contact_distance;
   k.contact_squared_bound = k.contact_distance * k.contact_distance * (1.0 + 1e-12);
   k.contact_squared_sure = k.contact_distance * k.contact_distance * (1.0 - 1e-12);
-  const ContactUpdate<ContactModel::series> series(setup_.law, setup_.dt, setup_.scheme.update);
-  k.decay = series.decay;
-  k.gain = series.gain;
-  const ContactUpdate<ContactModel::parallel> parallel(setup_.law, setup_.dt);
-  k.stiffness = parallel.stiffness;
-  k.damping_per_step = parallel.damping_per_step;
+  const ContactCoefficients coefficients(setup);
+  k.decay = coefficients.series.decay;
+  k.gain = coefficients.series.gain;
+  k.stiffness = coefficients.parallel.stiffness;
+  k.damping_per_step = coefficients.parallel.damping_per_step;
   return k;
 }
 
-void SoaSystem::load(const SystemState& state) {
+void ListSystem::load(const SystemState& state) {
+  check_loadable(state);
   const std::size_t n = state.size();
-  if (state.velocity.size() != n) throw std::invalid_argument("state has mismatched position and velocity arrays");
-  if (n >= std::size_t{0xffffffff}) throw std::invalid_argument("state has too many particles for 32-bit ids");
-  for (const ContactRecord& c : state.contacts) {
-    if (c.i >= c.j || c.j >= n) throw std::invalid_argument("state has a contact with invalid particle ids");
-  }
   step_ = state.step;
   size_cells(n);
   for (AlignedVector<double>* a :
@@ -182,29 +155,17 @@ void SoaSystem::load(const SystemState& state) {
     id_[k] = static_cast<std::uint32_t>(k);
   }
   build_position_.assign(n, Vec3::Zero());
-  block_samples_.resize((n + kBlock - 1) / kBlock);
+  block_samples_.resize(n);
   split_by_particles();
-  const KernelContinuation& saved = state.continuation;
-  if (continues_from(saved, kernel_name_, n) && saved.build_height.size() == n &&
-      saved.nonaffine_displacement.size() == n) {
+  if (continues_list(state.continuation, kernel_name_, n)) {
     load_continuation(state);
     return;
   }
   const double offset = setup_.box.offset(step_, setup_.dt);
   rebuild_serially(offset, state.contacts, step_);
 
-  // The net force at the loaded time, summed over the given contacts in their
-  // order, as the oracle does, so that the first kick is bitwise the oracle's.
-  std::vector<std::uint32_t> storage_of(n);
-  for (std::size_t k = 0; k < n; ++k) storage_of[id_[k]] = static_cast<std::uint32_t>(k);
-  std::vector<Vec3> force(n, Vec3::Zero());
-  for (const ContactRecord& c : state.contacts) {
-    const std::uint32_t i = storage_of[c.i], j = storage_of[c.j];
-    const Separation sep = minimum_image(setup_.box, offset, Vec3(x_[j], y_[j], z_[j]) - Vec3(x_[i], y_[i], z_[i]));
-    const Vec3 normal = sep.vector.normalized();
-    force[i] -= c.force * normal;
-    force[j] += c.force * normal;
-  }
+  const std::vector<Vec3> force = loaded_contact_forces(state, setup_.box, offset, slots_of(id_),
+                                                        [&](std::uint32_t k) { return Vec3(x_[k], y_[k], z_[k]); });
   for (std::size_t k = 0; k < n; ++k) {
     fx_[k] = force[k].x();
     fy_[k] = force[k].y();
@@ -212,7 +173,7 @@ void SoaSystem::load(const SystemState& state) {
   }
 }
 
-void SoaSystem::load_continuation(const SystemState& state) {
+void ListSystem::load_continuation(const SystemState& state) {
   // The list as the run built it: the particles at their build positions in
   // the run's storage order, which is already cell order there (the stable
   // re-sort keeps it), at the build step's offset. The old contacts are the
@@ -229,8 +190,7 @@ void SoaSystem::load_continuation(const SystemState& state) {
   rebuild_serially(setup_.box.offset(c.build_step, setup_.dt), state.contacts, c.build_step);
   // Then the particles as they are now, slot by slot (by id, should the
   // re-sort have moved one).
-  std::vector<std::uint32_t> slot_of(n);
-  for (std::size_t k = 0; k < n; ++k) slot_of[c.id[k]] = static_cast<std::uint32_t>(k);
+  const std::vector<std::uint32_t> slot_of = slots_of(c.id);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t from = slot_of[id_[k]];
     x_[k] = c.position[from].x();
@@ -249,30 +209,29 @@ void SoaSystem::load_continuation(const SystemState& state) {
   }
 }
 
-void SoaSystem::collect_contacts(std::vector<ContactRecord>& out) const {
+void ListSystem::collect_contacts(std::vector<ContactRecord>& out) const {
   out.clear();  // keeps its capacity between rebuilds
   const std::size_t entries = history_.size();
   for (std::size_t e = 0; e < entries; ++e) {
     const double f = history_[e];
     if (std::isnan(f)) continue;
-    const std::uint32_t a = id_[entry_row_[e]], b = id_[partner_[e]];
-    out.push_back({std::min(a, b), std::max(a, b), f});
+    out.push_back(contact_by_ids(id_[entry_row_[e]], id_[partner_[e]], f));
   }
 }
 
-std::vector<ContactRecord> SoaSystem::current_contacts(bool sorted) const {
+std::vector<ContactRecord> ListSystem::current_contacts(bool sorted) const {
   std::vector<ContactRecord> contacts;
   collect_contacts(contacts);
   if (sorted) std::sort(contacts.begin(), contacts.end());
   return contacts;
 }
 
-const std::vector<ContactRecord>& SoaSystem::contacts_for_rebuild() {
+const std::vector<ContactRecord>& ListSystem::contacts_for_rebuild() {
   collect_contacts(rebuild_contacts_);
   return rebuild_contacts_;
 }
 
-void SoaSystem::save(SystemState& state) const {
+void ListSystem::save(SystemState& state) const {
   const std::size_t n = size();
   state.step = step_;
   state.position.resize(n);
@@ -300,7 +259,7 @@ void SoaSystem::save(SystemState& state) const {
   c.build_position = build_position_;
 }
 
-void SoaSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
+void ListSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
   const std::size_t n = size();
   const std::uint32_t cell_count = cells_.cell_count();
   cell_of_.resize(n);
@@ -332,7 +291,7 @@ void SoaSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
   old_contacts_.assign(n, history);
 }
 
-void SoaSystem::build_rows(int thread, double offset) {
+void ListSystem::build_rows(int thread, double offset) {
   RowScratch& scratch = row_scratch_[static_cast<std::size_t>(thread)];
   const std::size_t first = range_begin(thread), last = range_end(thread);
   scratch.partner.clear();
@@ -421,7 +380,7 @@ void SoaSystem::build_rows(int thread, double offset) {
   }
 }
 
-void SoaSystem::finish_rebuild(std::uint64_t step) {
+void ListSystem::finish_rebuild(std::uint64_t step) {
   const std::size_t n = size();
   row_start_.resize(n + 1);
   row_start_[0] = 0;
@@ -462,18 +421,18 @@ void SoaSystem::finish_rebuild(std::uint64_t step) {
   ++counters_.rebuilds;
 }
 
-void SoaSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
+void ListSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
   begin_rebuild(history);
   for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
   finish_rebuild(step);
 }
 
-bool SoaSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
+bool ListSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
   return neighbour_list_may_be_stale_after(max_displacement_squared, step - build_step_, setup_.dt,
                                            setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
 }
 
-double SoaSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
+double ListSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
   const double dt = setup_.dt;
   const double kick = dt * (1.0 / setup_.mass);
   const double shear_rate = setup_.box.shear_rate;
@@ -542,18 +501,12 @@ double SoaSystem::kick_drift_wrap(std::size_t first, std::size_t last, double of
   return std::bit_cast<double>(max_bits);
 }
 
-void SoaSystem::clear_deferred(int thread) {
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  for (std::size_t owner = static_cast<std::size_t>(thread) + 1; owner < threads; ++owner) {
-    deferred_[static_cast<std::size_t>(thread) * threads + owner].clear();
-  }
-}
+void ListSystem::clear_deferred(int thread) { deferred_.clear(thread); }
 
 template <bool Sample>
-std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
-                                          const SweepScratch& scratch, std::uint32_t kept) {
+std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, std::size_t sweep_end,
+                                           const SweepScratch& scratch, std::uint32_t kept) {
   const std::size_t last = range_end(thread);
-  const auto threads = static_cast<std::size_t>(setup_.threads);
   const std::uint32_t* const row = scratch.row.data();
   const std::uint32_t* const partner = scratch.partner.data();
   const double* const pair_x = scratch.pair_force_x.data();
@@ -594,9 +547,7 @@ std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, s
       fz[j] += pz;
     } else {
       // Partner owned by a higher thread: deferred (only when threads > 1).
-      std::size_t owner = static_cast<std::size_t>(thread) + 1;
-      while (j >= range_end(static_cast<int>(owner))) ++owner;
-      deferred_[static_cast<std::size_t>(thread) * threads + owner].push_back({j, px, py, pz});
+      deferred_.defer(ranges_, thread, j, px, py, pz);
     }
     if constexpr (Sample) {
       // add_contact_sample: (f / r) d d^T = (f n) d^T. Every kept pair: one
@@ -604,57 +555,32 @@ std::uint64_t SoaSystem::accumulate_sweep(int thread, std::size_t sweep_begin, s
       // the release correction of corrected events, which the oracle samples.
       const Vec3 pair_force(px, py, pz);
       const Vec3 d(scratch.separation_x[k], scratch.separation_y[k], scratch.separation_z[k]);
-      block_samples_[i / kBlock].contact_virial.noalias() += pair_force * d.transpose();
+      block_samples_.of_slot(i).contact_virial.noalias() += pair_force * d.transpose();
     }
   }
   return scratch.contacts;
 }
 
-template std::uint64_t SoaSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
+template std::uint64_t ListSystem::accumulate_sweep<false>(int, std::size_t, std::size_t, const SweepScratch&,
+                                                           std::uint32_t);
+template std::uint64_t ListSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
                                                           std::uint32_t);
-template std::uint64_t SoaSystem::accumulate_sweep<true>(int, std::size_t, std::size_t, const SweepScratch&,
-                                                         std::uint32_t);
 
-void SoaSystem::apply_deferred(int thread) {
-  const auto threads = static_cast<std::size_t>(setup_.threads);
-  const auto owner = static_cast<std::size_t>(thread);
-  // The nearest lower range holds the higher rows: its contributions come first.
-  for (std::size_t source = owner; source-- > 0;) {
-    for (const DeferredForce& d : deferred_[source * threads + owner]) {
-      fx_[d.particle] += d.x;
-      fy_[d.particle] += d.y;
-      fz_[d.particle] += d.z;
-    }
-  }
+void ListSystem::apply_deferred(int thread) {
+  deferred_.apply(thread, [this](const DeferredForces::Force& d) {
+    fx_[d.particle] += d.x;
+    fy_[d.particle] += d.y;
+    fz_[d.particle] += d.z;
+  });
 }
 
-void SoaSystem::reset_block_samples() {
-  for (StepSample& s : block_samples_) reset_sample(s, setup_.profile_bins);
-}
-
-void SoaSystem::sample_particles(int thread) {
+void ListSystem::sample_particles(int thread) {
   const double half_kick = 0.5 * setup_.dt * (1.0 / setup_.mass);
   const std::size_t first = range_begin(thread), last = range_end(thread);
   for (std::size_t i = first; i < last; ++i) {
     const Vec3 v_now = Vec3(vx_[i], vy_[i], vz_[i]) + half_kick * Vec3(fx_[i], fy_[i], fz_[i]);
-    add_particle_sample(block_samples_[i / kBlock], setup_.box, setup_.mass, Vec3(x_[i], y_[i], z_[i]), v_now);
+    add_particle_sample(block_samples_.of_slot(i), setup_.box, setup_.mass, Vec3(x_[i], y_[i], z_[i]), v_now);
   }
 }
 
-StepSample SoaSystem::collect_samples(std::uint64_t contacts) const {
-  StepSample result;
-  reset_sample(result, setup_.profile_bins);
-  // Block order, whatever the thread count.
-  for (const StepSample& s : block_samples_) {
-    result.contact_virial += s.contact_virial;
-    result.kinetic += s.kinetic;
-    for (std::size_t b = 0; b < setup_.profile_bins; ++b) {
-      result.profile_velocity_sum[b] += s.profile_velocity_sum[b];
-      result.profile_count[b] += s.profile_count[b];
-    }
-  }
-  result.contacts = contacts;
-  return result;
-}
-
-}  // namespace shearbench::soa
+}  // namespace shearbench::common

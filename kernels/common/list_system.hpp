@@ -1,7 +1,7 @@
 #pragma once
 // The struct-of-arrays particle store, neighbour list and step driver shared by
 // the `soa` and `simd` kernels; they differ only in the pair loop (the Pairs
-// policy of SoaEngine, soa_engine.hpp). Units: physics/units.hpp.
+// policy of ListEngine, soa_engine.hpp). Units: physics/units.hpp.
 //
 // Particles. One array per component of position, velocity, net force and
 // non-affine displacement, plus the build height and the particle's id. At every
@@ -42,13 +42,19 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "aos/history_index.hpp"
-#include "aos/lees_edwards_cells.hpp"
-#include "soa/aligned_vector.hpp"
+#include "common/history_index.hpp"
+#include "common/lees_edwards_cells.hpp"
+#include "common/aligned_vector.hpp"
+#include "common/block_samples.hpp"
+#include "common/owner_ranges.hpp"
+#include "common/range_step.hpp"
 
-namespace shearbench::soa {
+namespace shearbench::common {
 
-// Everything the pair loop needs that is fixed for one step.
+static_assert(BlockSamples::kBlock == OwnerRanges::kBlock, "a sampling block has one owner");
+
+// Everything the pair loop needs that is fixed for one step: all but the
+// offset are fixed for the run (ListSystem::run_constants).
 struct PairConstants {
   double side = 0.0;
   double inverse_side = 0.0;
@@ -108,14 +114,14 @@ struct SweepScratch {
   void reserve(std::size_t entries);
 };
 
-class SoaSystem {
+class ListSystem {
  public:
-  static constexpr std::size_t kBlock = 256;  // particles per thread-range and sampling block
-  static constexpr std::size_t kSweep = 64;   // rows per sweep of the pair loop; divides kBlock
+  static constexpr std::size_t kBlock = OwnerRanges::kBlock;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;                   // rows per sweep of the pair loop; divides kBlock
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
-  SoaSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
+  ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
 
   void load(const SystemState& state);
   void save(SystemState& state) const;
@@ -123,12 +129,12 @@ class SoaSystem {
   [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  protected:
-  struct DeferredForce {
-    std::uint32_t particle;
-    double x, y, z;  // to add to the particle's net force
-  };
-
-  [[nodiscard]] PairConstants pair_constants(double offset) const;
+  // The run's constants with this step's Lees-Edwards offset.
+  [[nodiscard]] PairConstants pair_constants(double offset) const noexcept {
+    PairConstants k = run_constants_;
+    k.offset = offset;
+    return k;
+  }
   [[nodiscard]] ParticleView particle_view() const noexcept {
     return {static_cast<std::uint32_t>(size()), x_.data(), y_.data(), z_.data(), vx_.data(), vy_.data(), vz_.data()};
   }
@@ -159,8 +165,8 @@ class SoaSystem {
   void clear_deferred(int thread);
   void apply_deferred(int thread);
   void sample_particles(int thread);
-  void reset_block_samples();
-  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const;
+  void reset_block_samples() { block_samples_.reset(); }
+  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const { return block_samples_.collect(contacts); }
 
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
@@ -175,15 +181,16 @@ class SoaSystem {
   // thread's share weighted by its measured time per unit of work since the
   // last split (the range that reads across both boundaries pays for the
   // other core's cache lines). Any split gives bitwise the same results.
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return split_[static_cast<std::size_t>(thread)]; }
-  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return range_begin(thread + 1); }
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return ranges_.begin(thread); }
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
   void split_by_particles();
   void split_by_work();
   [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
 
   KernelSetup setup_;
   std::string_view kernel_name_;  // of the kernel built on this system (a static name)
-  aos::LeesEdwardsCells cells_;
+  PairConstants run_constants_;   // offset 0
+  common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 
   // Particles, storage order.
@@ -202,17 +209,18 @@ class SoaSystem {
   AlignedVector<double> history_;
   std::uint64_t build_step_ = 0;
 
-  std::vector<std::size_t> split_;                    // threads + 1 range boundaries
-  std::vector<double> split_work_;                    // work of each range at the split
-  std::vector<double> thread_busy_seconds_;           // kick and pair loop since the split, per thread
-  std::vector<SweepScratch> sweep_scratch_;           // per thread
-  std::vector<std::vector<DeferredForce>> deferred_;  // [source thread * T + owner thread]
-  std::vector<StepSample> block_samples_;
-  std::vector<double> thread_max_displacement_;  // per thread
-  std::vector<std::uint64_t> thread_contacts_;   // per thread
+  OwnerRanges ranges_;
+  DeferredForces deferred_;
+  BlockSamples block_samples_;
+  std::vector<double> split_work_;           // work of each range at the split
+  std::vector<double> thread_busy_seconds_;  // kick and pair loop since the split, per thread
+  std::vector<SweepScratch> sweep_scratch_;  // per thread
+  RangeResults range_results_;
   KernelCounters counters_;
 
  private:
+  [[nodiscard]] static PairConstants run_constants(const KernelSetup& setup);
+
   using CellRun = std::pair<std::uint32_t, std::uint32_t>;  // cells [first, second)
 
   // The cell grid for this many particles (a dilute box gets wider cells) and
@@ -242,7 +250,7 @@ class SoaSystem {
 
   // Rebuild scratch, reused.
   std::vector<ContactRecord> rebuild_contacts_;
-  aos::HistoryIndex old_contacts_;
+  common::HistoryIndex old_contacts_;
   std::vector<std::uint32_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> order_;
@@ -251,4 +259,4 @@ class SoaSystem {
   std::vector<RowScratch> row_scratch_;  // per thread
 };
 
-}  // namespace shearbench::soa
+}  // namespace shearbench::common
