@@ -116,8 +116,6 @@ TEST(CommandLine, CollideRejectsBadValues) {
         BadInput{"collide --ratio 0.3 --precision float",
                  "precision = float is not available for kernel 'oracle': the kernels in float "
                  "are simd-float"},
-        BadInput{"collide --ratio 0.3 --kernel cells-coloured --scheme exp-event",
-                 "is not implemented by kernel 'cells-coloured'"},
         BadInput{"accuracy --ratios 0.6", "ratio T_n/T_r = 0.6"}, BadInput{"accuracy --steps 0.2", "dt = 0.2"}}) {
     const Outcome outcome = run(bad.arguments);
     EXPECT_EQ(outcome.status, 2) << bad.arguments;
@@ -148,6 +146,9 @@ TEST(CommandLine, CollideTakesSchemeAndPrecision) {
   const Outcome single =
       run("collide --ratio 0.5 --dt 0.02 --phase 0.3 --scheme exp-event --kernel simd "
           "--precision float --json");
+  const Outcome coloured =
+      run("collide --ratio 0.5 --dt 0.02 --phase 0.3 --scheme exp-event --kernel cells-coloured --json");
+  ASSERT_EQ(coloured.status, 0) << coloured.output;
   ASSERT_EQ(plain.status, 0) << plain.output;
   ASSERT_EQ(corrected.status, 0) << corrected.output;
   ASSERT_EQ(single.status, 0) << single.output;
@@ -156,6 +157,9 @@ TEST(CommandLine, CollideTakesSchemeAndPrecision) {
   const double e = p["analytic"]["restitution"];
   EXPECT_GT(std::fabs(p["simulated"]["restitution"].get<double>() / e - 1.0), 1e-2);
   EXPECT_LT(std::fabs(c["simulated"]["restitution"].get<double>() / e - 1.0), 1e-3);
+  // cells-coloured runs the corrected events too, to the oracle's round-off.
+  EXPECT_NEAR(nlohmann::json::parse(coloured.output)["simulated"]["restitution"].get<double>(),
+              c["simulated"]["restitution"].get<double>(), 1e-9);
   EXPECT_EQ(c["parameters"]["scheme"], "exp-event");
   EXPECT_EQ(f["parameters"]["kernel"], "simd-float");
   EXPECT_EQ(f["parameters"]["precision"], "float");

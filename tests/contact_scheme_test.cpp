@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,6 +62,49 @@ TEST(ContactSchemes, CorrectedEventsMeetTheRestitutionGoalAtOneFiftiethOfTn) {
     EXPECT_LE(worst, 1e-3) << "ratio " << ratio;
   }
   EXPECT_GT(worst_restitution_error(kPlain, 0.5, 0.02), 1e-2);
+}
+
+// The same goal on every registered kernel, each in its own precision: every
+// kernel implements the corrected events (the pair physics is written once,
+// physics/pair_update.hpp), and meets the 1e-3 goal at T_n/50 with them. At
+// T_n/T_r = 0.5, the worst ratio of the goal's range (the oracle's 1.85e-4
+// above), a double kernel's error equals the oracle's to round-off of the
+// trajectory (contacts agree with it to 1e-12; held to 1e-9 of e here), and
+// float's stays within 1e-4 of it (its round-off floor, results/accuracy.md).
+TEST(ContactSchemes, EveryKernelImplementsTheCorrectedEventsAndMeetsTheGoal) {
+  for (const double ratio : {0.25, 0.5}) {
+    const double oracle = worst_restitution_error(kCorrected, ratio, 0.02);
+    for (const KernelInfo& info : registered_kernels()) {
+      SCOPED_TRACE(std::string(info.name) + ", ratio " + std::to_string(ratio));
+      for (const NamedScheme& named : kContactSchemes) {
+        EXPECT_TRUE(implements(info, named.scheme)) << named.name;
+      }
+      if (!implements(info, kCorrected)) continue;
+      const std::string precision(info.precision);
+      const double worst = measure_accuracy(std::string(info.name), precision, kCorrected, ratio, 0.02, kPhases, 7)
+                               .restitution_error_worst;
+      EXPECT_LE(worst, 1e-3);
+      EXPECT_NEAR(worst, oracle, precision == "double" ? 1e-9 : 1e-4);
+    }
+  }
+}
+
+// A kernel that takes the plain events only is refused any other by name, with
+// the schemes it does take (no registered kernel is such a kernel now).
+TEST(ContactSchemes, AKernelIsRefusedASchemeItDoesNotImplementWithTheOnesItTakes) {
+  KernelInfo touch_only = find_kernel("oracle");
+  touch_only.contact_events = 1u << static_cast<unsigned>(ContactEvents::touch);
+  EXPECT_NO_THROW(require_implemented(touch_only, kPlain));
+  EXPECT_NO_THROW(require_implemented(touch_only, kEuler));
+  try {
+    require_implemented(touch_only, kCorrected);
+    FAIL() << "exp-event was accepted by a kernel with the touch events only";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("scheme = 'exp-event' is not implemented by kernel 'oracle': it takes exp-touch, euler-touch"),
+              std::string::npos)
+        << what;
+  }
 }
 
 TEST(ContactSchemes, CorrectedEventsAreSecondOrderInRestitutionThePlainSchemeFirst) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <shearbench/kernels/law_dispatch.hpp>
 #include <shearbench/physics/features.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
@@ -366,13 +367,15 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
 // particles (to i, then to j), so that each particle's force is summed in the
 // unit's pair order. Batched per unit, in three passes: the minimum-image
 // separation of every candidate, kept (without a branch: the in/out test is
-// unpredictable) when it may be within r0; the relative velocity of the kept
-// ones and a prefetch of their history rows; then the contact law. Independent
+// unpredictable) when it may be within r0 (with corrected events, also when it
+// was in contact last step: it may have been released, and its release
+// correction is applied this step); the relative velocity of the kept ones and
+// a prefetch of their history rows; then the contact law. Independent
 // iterations let the square roots and divisions of successive pairs overlap;
 // passing the geometry through memory between the passes avoids whole-vector
 // reads of just-written Eigen temporaries, which stall on store forwarding
 // (measured: 4.2e6 -> 6.9e6 particle-steps/s on one core at N = 10976).
-template <class F>
+template <class F, ContactEvents Events>
 void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                                         std::uint32_t count, double offset, UnitScratch& unit, ThreadScratch& scratch) {
   constexpr ContactModel Model = F::model;
@@ -394,6 +397,8 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   std::uint32_t* __restrict kept_slots = scratch.kept.data();
   // Pairs with r^2 at or above this cannot have r < r0 after rounding of the sqrt.
   const double r0_squared_bound = r0 * r0 * (1.0 + 1e-12);
+  const PairHistoryTable& previous_table = history_[current_];
+  const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
   std::uint32_t kept = 0;
   for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
@@ -406,7 +411,13 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     g.separation.z() = dz;
     g.image_z = sep.image_z;
     kept_slots[kept] = c;
-    kept += dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+    unsigned keep = dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+    if constexpr (Events == ContactEvents::corrected) {
+      bool known = false;
+      (void)previous_table.find_or(i < j ? i : j, i < j ? j : i, previous_stamp, 0.0, known);
+      keep |= known ? 1u : 0u;  // bitwise: the tests are unpredictable
+    }
+    kept += keep;
   }
   for (std::uint32_t k = 0; k < kept; ++k) {
     const std::uint32_t c = kept_slots[k];
@@ -422,9 +433,7 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     history_[1 - current_].prefetch(row);
   }
 
-  const PairHistoryTable& previous_table = history_[current_];
   PairHistoryTable& next_table = history_[1 - current_];
-  const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
   double* __restrict fx = fx_.data();
   double* __restrict fy = fy_.data();
   double* __restrict fz = fz_.data();
@@ -434,16 +443,33 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     const PairGeometry& g = geometry[c];
     const double dx = g.separation.x(), dy = g.separation.y(), dz = g.separation.z();
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (r >= r0) continue;  // rare: r^2 within rounding of r0^2
+    // Rare without corrected events: r^2 within rounding of r0^2.
+    if (r >= r0 && Events != ContactEvents::corrected) continue;
     const std::uint32_t i = first[c], j = second[c];
-    const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
     const std::uint32_t row = i < j ? i : j;
     const std::uint32_t partner = i < j ? j : i;
     bool known = false;
     const double before = previous_table.find_or(row, partner, previous_stamp, 0.0, known);
-    const double f = update(before, approach, r0 - r, !known);
-    if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
-    ++contacts;
+    if (r >= r0 && !known) continue;  // corrected events: beyond r0 and not released now
+    const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
+    // The force of this kick: the contact law's (with history), plus the
+    // corrections of the corrected events (never added to the history).
+    double f;
+    if constexpr (Model == ContactModel::series) {
+      if (r >= r0) {  // corrected events: released during this step, a correction only
+        f = update.release_correction(before, approach, r, r0);
+      } else {
+        const double next = update.template advance<Events>(before, approach, r0 - r, !known);
+        if (!next_table.append(row, partner, next, next_stamp)) unit.overflow.push_back({row, partner, next});
+        ++contacts;
+        f = next;
+        if (Events == ContactEvents::corrected && !known) f += update.start_correction(approach, r0 - r);
+      }
+    } else {
+      f = update(before, approach, r0 - r, !known);
+      if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
+      ++contacts;
+    }
     // f n on j, -f n on i, with n = d / r as the oracle forms it.
     const double pair_x = f * (dx / r), pair_y = f * (dy / r), pair_z = f * (dz / r);
     fx[i] -= pair_x;
@@ -643,15 +669,15 @@ void ColouredCellKernel::build_unit_pairs(std::uint32_t base, double build_offse
   unit.second.assign(scratch.second.begin(), scratch.second.begin() + pairs);
 }
 
-template <class F>
+template <class F, ContactEvents Events>
 void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadScratch& scratch) {
   constexpr bool Sample = F::sampled;
   UnitScratch& unit = units_[base];
   unit.contacts = 0;
   unit.overflow.clear();
   if constexpr (Sample) unit.sample.contact_virial.setZero();
-  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()), offset, unit,
-                    scratch);
+  evaluate_pairs<F, Events>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
+                            offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {
@@ -719,7 +745,7 @@ void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
 
 // Every colour in turn, this thread's run of its bases, a barrier after each
 // colour. Called by every thread of the team.
-template <class F>
+template <class F, ContactEvents Events>
 void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch) {
   const auto& colours = grid_.colours();
   const int threads = setup_.threads;
@@ -727,7 +753,7 @@ void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScrat
     const std::vector<std::uint32_t>& rows = colours[c];
     const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
     for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-      process_unit<F>(rows[k], offset, scratch);
+      process_unit<F, Events>(rows[k], offset, scratch);
     }
 #pragma omp barrier
   }
@@ -752,7 +778,7 @@ std::uint64_t ColouredCellKernel::finish_evaluation() {
   return contacts;
 }
 
-template <class F>
+template <class F, ContactEvents Events>
 StepSample ColouredCellKernel::step_with() {
   constexpr bool Sample = F::sampled;
   const int threads = setup_.threads;
@@ -778,7 +804,7 @@ StepSample ColouredCellKernel::step_with() {
       rebuild(thread, threads, offset);
       build_pairs(thread, scratch);
     }
-    evaluate_colours<F>(thread, offset, scratch);
+    evaluate_colours<F, Events>(thread, offset, scratch);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
@@ -805,7 +831,7 @@ StepSample ColouredCellKernel::step_with() {
 
 // The contact pass of a step at the current positions: forces zeroed (as
 // kick_drift leaves them), the same colours, units and pair order.
-template <class F>
+template <class F, ContactEvents Events>
 void ColouredCellKernel::forces_with() {
   renumber_stamps_if_needed();
   std::fill(fx_.begin(), fx_.end(), 0.0);
@@ -815,17 +841,22 @@ void ColouredCellKernel::forces_with() {
 #pragma omp parallel num_threads(setup_.threads)
   {
     const int thread = omp_get_thread_num();
-    evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
+    evaluate_colours<F, Events>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
   }
   finish_evaluation();
 }
 
 void ColouredCellKernel::evaluate_forces() {
-  with_features(setup_.model, setup_.box.shear_rate != 0.0, false, [&]<class F>() { forces_with<F>(); });
+  with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
+    forces_with<Features<Model, Sheared, false>, Events>();
+  });
 }
 
 StepSample ColouredCellKernel::step(bool sample) {
-  return with_features(setup_.model, setup_.box.shear_rate != 0.0, sample, [&]<class F>() { return step_with<F>(); });
+  return with_contact_law_and_shear(setup_, [&]<ContactModel Model, ContactEvents Events, bool Sheared>() {
+    return sample ? step_with<Features<Model, Sheared, true>, Events>()
+                  : step_with<Features<Model, Sheared, false>, Events>();
+  });
 }
 
 }  // namespace shearbench

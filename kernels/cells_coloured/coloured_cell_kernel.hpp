@@ -104,6 +104,7 @@ class ColouredCellKernel {
       "(y, z) parity with the Lees-Edwards shift inside each unit, no atomics, per-slot pair history (bitwise "
       "identical for any thread count)";
   static constexpr int max_threads = kMaxKernelThreads;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   explicit ColouredCellKernel(const KernelSetup& setup);
 
@@ -156,13 +157,14 @@ class ColouredCellKernel {
 
   static constexpr std::size_t kBlock = 256;  // slots per sampling block
 
-  // F is a physics/features.hpp Features<Model, Sheared, Sampled>, chosen once
-  // per step: an unsheared box's pair loop has no Lees-Edwards image work.
-  template <class F>
+  // F is a physics/features.hpp Features<Model, Sheared, Sampled> and Events
+  // the contact events, chosen once per step: an unsheared box's pair loop has
+  // no Lees-Edwards image work.
+  template <class F, ContactEvents Events>
   StepSample step_with();
-  template <class F>
+  template <class F, ContactEvents Events>
   void forces_with();
-  template <class F>
+  template <class F, ContactEvents Events>
   void evaluate_colours(int thread, double offset, ThreadScratch& scratch);
   std::uint64_t finish_evaluation();
   void renumber_stamps_if_needed();
@@ -171,9 +173,9 @@ class ColouredCellKernel {
   void rebuild(int thread, int threads, double offset);
   void build_pairs(int thread, ThreadScratch& scratch);
   void build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch);
-  template <class F>
+  template <class F, ContactEvents Events>
   void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
-  template <class F>
+  template <class F, ContactEvents Events>
   void evaluate_pairs(const std::uint32_t* first, const std::uint32_t* second, std::uint32_t count, double offset,
                       UnitScratch& unit, ThreadScratch& scratch);
   void sample_block(std::size_t block);

@@ -26,6 +26,8 @@
 #include <limits>
 #include <type_traits>
 
+#include <shearbench/physics/pair_update.hpp>
+
 namespace shearbench {
 namespace simd {
 namespace {
@@ -213,11 +215,7 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   D sx = gather<D>(p.x, j) - gather_ascending<D>(p.x, i, p.size);
   D sy = gather<D>(p.y, j) - gather_ascending<D>(p.y, i, p.size);
   D sz = gather<D>(p.z, j) - gather_ascending<D>(p.z, i, p.size);
-  const D kz = stdx::nearbyint(sz * k.inverse_side);
-  sz -= kz * k.side;
-  if constexpr (Sheared) sx -= kz * k.offset;
-  sx -= stdx::nearbyint(sx * k.inverse_side) * k.side;
-  sy -= stdx::nearbyint(sy * k.inverse_side) * k.side;
+  const D kz = pair::minimum_image<Sheared>(sx, sy, sz, k.side, k.inverse_side, k.offset);
   const D r_squared = sx * sx + sy * sy + sz * sz;
   std::uint32_t bits = bits_below(r_squared, k.contact_squared_bound);
   D h(history + q, stdx::element_aligned);
@@ -311,11 +309,9 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   // d) it is a small difference of terms of order |drift| |d|, and the
   // parallel model multiplies it by R / dt; in float it would cost about 1e-6
   // of the largest force. The square root and the divisions are Real.
-  const D ex = wx * k.dt, ey = wy * k.dt, ez = wz * k.dt;
-  const D ox = sx - ex, oy = sy - ey, oz = sz - ez;
-  const V r_old = stdx::sqrt(stdx::static_simd_cast<V>(ox * ox + oy * oy + oz * oz));
-  const D closing = ex * (ex - 2.0 * sx) + ey * (ey - 2.0 * sy) + ez * (ez - 2.0 * sz);
-  const V approach = stdx::static_simd_cast<V>(closing) / (r_old + r);
+  const pair::Drift<D> drift = pair::drift_terms(sx, sy, sz, wx, wy, wz, k.dt);
+  const V r_old = stdx::sqrt(stdx::static_simd_cast<V>(drift.old_distance_squared));
+  const V approach = pair::approach_from(stdx::static_simd_cast<V>(drift.closing), r_old, r);
   const V dx = stdx::static_simd_cast<V>(sx), dy = stdx::static_simd_cast<V>(sy), dz = stdx::static_simd_cast<V>(sz);
 
   V force;
@@ -323,28 +319,19 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   if constexpr (Model == ContactModel::series) {
     const V previous = stdx::static_simd_cast<V>(gather<D>(history, slots));
     const auto new_contact = stdx::isnan(previous);
-    V counted = approach;  // fmin(approach, overlap) for a new contact
-    if constexpr (Events != ContactEvents::step) stdx::where(new_contact && overlap < approach, counted) = overlap;
-    V known = previous;
-    stdx::where(new_contact, known) = Real(0);
-    force = known * kr.decay + kr.gain * counted;
+    const V known = pair::select(new_contact, V(Real(0)), previous);
+    force = pair::series_force<Events>(known, approach, overlap, new_contact, kr.decay, kr.gain);
     applied = force;
     stdx::where(!in_contact, applied) = Real(0);
     if constexpr (Events == ContactEvents::corrected) {
-      // ContactUpdate<series>::start_correction and release_correction, lane-wise.
-      const V late = stdx::min(overlap, approach) - Real(0.5) * approach;
-      V start = kr.stiffness * late * late / (Real(2) * approach);
-      stdx::where(!(approach > Real(0)) || !new_contact, start) = Real(0);
-      V theta = (kr.contact_distance - r - approach) / -approach;
-      theta = stdx::clamp(theta, V(Real(0)), V(Real(1)));
-      // For a known contact, force is what f would have become: f' dt = force - known.
-      V release = known * (theta - Real(0.5)) + Real(0.5) * (force - known) * (theta * theta - Real(0.25));
-      stdx::where(!(approach < Real(0)), release) = Real(0);
+      const V start = pair::select(new_contact, pair::start_correction(approach, overlap, kr.stiffness), V(Real(0)));
+      // For a known contact, force is what f would have become over the step.
+      const V release = pair::release_correction(known, force, approach, r, kr.contact_distance);
       applied += start;
       stdx::where(!in_contact, applied) = release;
     }
   } else {
-    force = kr.stiffness * overlap + kr.damping_per_step * approach;
+    force = pair::parallel_force(approach, overlap, kr.stiffness, kr.damping_per_step);
     applied = force;
     stdx::where(!in_contact, applied) = Real(0);
   }

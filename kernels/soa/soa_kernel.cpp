@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <limits>
 
+#include <shearbench/physics/pair_update.hpp>
+
 namespace shearbench {
 namespace soa {
 
@@ -30,19 +32,15 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
   double* __restrict image_z = s.image_z.data();
   const double side = k.side, inverse_side = k.inverse_side, offset = k.offset;
 
-  // 1. Every entry: minimum_image (lees_edwards.hpp), component by component;
-  // without shear, nearest_image<false> (features.hpp): no offset, no image index.
+  // 1. Every entry: the minimum image (physics/pair_update.hpp), component by
+  // component; without shear plain periodic: no offset, no image index.
   // ivdep: the scratch arrays written here are not the particle arrays gathered
   // from (GCC cannot tell a gather's target apart from the stores).
 #pragma GCC ivdep
   for (std::uint32_t q = 0; q < n; ++q) {
     const std::uint32_t i = row[q], j = partner[q];
     double sx = x[j] - x[i], sy = y[j] - y[i], sz = z[j] - z[i];
-    const double kz = std::nearbyint(sz * inverse_side);
-    sz -= kz * side;
-    if constexpr (Sheared) sx -= kz * offset;
-    sx -= std::nearbyint(sx * inverse_side) * side;
-    sy -= std::nearbyint(sy * inverse_side) * side;
+    const double kz = pair::minimum_image<Sheared>(sx, sy, sz, side, inverse_side, offset);
     dx[q] = sx;
     dy[q] = sy;
     dz[q] = sz;
@@ -69,7 +67,8 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
   }
 
   // 3. The kept entries: image_relative_velocity (without shear, v_j - v_i),
-  // approach_increment and the contact law (contact_law.hpp), component by component.
+  // the approach increment and the contact law (physics/pair_update.hpp),
+  // component by component.
   const double* __restrict vx = p.vx;
   const double* __restrict vy = p.vy;
   const double* __restrict vz = p.vz;
@@ -96,34 +95,23 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     const double wx = Sheared ? (vx[j] - vx[i]) - image_z[q] * image_velocity : vx[j] - vx[i];
     const double wy = vy[j] - vy[i];
     const double wz = vz[j] - vz[i];
-    // drift = dv dt; r_old = |d - drift|; s = drift . (drift - 2 d) / (r_old + r)
-    const double ex = wx * dt, ey = wy * dt, ez = wz * dt;
-    const double ox = sx - ex, oy = sy - ey, oz = sz - ez;
-    const double r_old = std::sqrt(ox * ox + oy * oy + oz * oz);
-    const double approach = (ex * (ex - 2.0 * sx) + ey * (ey - 2.0 * sy) + ez * (ez - 2.0 * sz)) / (r_old + r);
+    const double approach = pair::approach_increment(sx, sy, sz, wx, wy, wz, dt, r);
     const double overlap = r0 - r;
     const bool in_contact = r < r0;  // else released, or r^2 within rounding of r0^2
     double force, applied;
     if constexpr (Model == ContactModel::series) {
       const double previous = history[q];
       const bool new_contact = std::isnan(previous);  // not in contact before
-      const bool clip = Events != ContactEvents::step && new_contact && overlap < approach;
-      force = (new_contact ? 0.0 : previous) * decay + gain * (clip ? overlap : approach);
+      force = pair::series_force<Events>(new_contact ? 0.0 : previous, approach, overlap, new_contact, decay, gain);
       applied = in_contact ? force : 0.0;
       if constexpr (Events == ContactEvents::corrected) {
-        // ContactUpdate<series>::start_correction and release_correction, as selects.
-        const double late = (overlap < approach ? overlap : approach) - 0.5 * approach;
-        const double start = approach > 0.0 ? stiffness * late * late / (2.0 * approach) : 0.0;
-        double theta = (r0 - r - approach) / -approach;
-        theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
-        // For a known contact, force is what f would have become: f' dt = force - previous.
-        const double slope_step = force - previous;
-        const double release =
-            approach < 0.0 ? previous * (theta - 0.5) + 0.5 * slope_step * (theta * theta - 0.25) : 0.0;
+        const double start = pair::start_correction(approach, overlap, stiffness);
+        // For a known contact, force is what f would have become over the step.
+        const double release = pair::release_correction(previous, force, approach, r, r0);
         applied = in_contact ? force + (new_contact ? start : 0.0) : (new_contact ? 0.0 : release);
       }
     } else {
-      force = stiffness * overlap + damping * approach;
+      force = pair::parallel_force(approach, overlap, stiffness, damping);
       applied = in_contact ? force : 0.0;
     }
     contacts += in_contact ? 1u : 0u;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "update.h"
 
 #include <shearbench/physics/contact_law.hpp>
+#include <shearbench/physics/contact_scheme.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 #include "contact_history_fix.hpp"
@@ -69,8 +71,8 @@ void SeriesGranularPair::allocate() {
 
 void SeriesGranularPair::settings(int narg, char** arg) {
   const std::string usage =
-      "usage: pair_style gran/series K R [model series|parallel] [coating h] [history_exchange keep|drop] "
-      "[contacts FILE|none] [contacts_every N]";
+      "usage: pair_style gran/series K R [model series|parallel] [scheme NAME] [coating h] "
+      "[history_exchange keep|drop] [contacts FILE|none] [contacts_every N]";
   if (narg < 2) error->all(FLERR, "pair style gran/series needs K and R; " + usage);
   auto parse = [&](const char* text, const std::string& what) {
     char* end = nullptr;
@@ -84,6 +86,7 @@ void SeriesGranularPair::settings(int narg, char** arg) {
   const bool infinite_dashpot = std::strcmp(arg[1], "inf") == 0;
   dashpot_ = infinite_dashpot ? std::numeric_limits<double>::infinity() : parse(arg[1], "R");
   series_ = true;
+  scheme_ = kPlainScheme;
   coating_ = 0.0;
   drop_on_exchange_ = false;
   std::string contacts_path = "none";
@@ -94,6 +97,12 @@ void SeriesGranularPair::settings(int narg, char** arg) {
     const std::string key = arg[k], value = arg[k + 1];
     if (key == "model" && (value == "series" || value == "parallel")) {
       series_ = value == "series";
+    } else if (key == "scheme") {
+      try {
+        scheme_ = parse_contact_scheme(value);
+      } catch (const std::invalid_argument& e) {
+        error->all(FLERR, std::string("pair style gran/series: ") + e.what());
+      }
     } else if (key == "coating") {
       coating_ = parse(arg[k + 1], "coating h");
     } else if (key == "history_exchange" && (value == "keep" || value == "drop")) {
@@ -118,6 +127,11 @@ void SeriesGranularPair::settings(int narg, char** arg) {
   if (!(dashpot_ > 0.0) || (!series_ && !std::isfinite(dashpot_))) {
     error->all(FLERR, "pair style gran/series: R = " + std::string(arg[1]) + " is out of range: it must be > 0 (" +
                           (series_ ? "inf allowed for the series model" : "and finite for the parallel model") + ")");
+  }
+  if (!series_ && !(scheme_ == kPlainScheme)) {
+    error->all(FLERR, "pair style gran/series: scheme = '" + std::string(to_string(scheme_)) +
+                          "' applies to the series model only: the parallel model takes '" +
+                          std::string(to_string(kPlainScheme)) + "'");
   }
   if (!(coating_ >= 0.0) || !std::isfinite(coating_)) {
     error->all(FLERR, "pair style gran/series: coating h = " + number(coating_) + " is out of range: it must be >= 0");
@@ -173,6 +187,13 @@ void SeriesGranularPair::init_style() {
   }
   neighbor->request(this, instance_me);
   attach_history();
+  // Explicit Euler's bound dt <= 2 T_r needs the time step, known only now.
+  try {
+    check_contact_scheme(series_ ? ContactModel::series : ContactModel::parallel, ContactLaw{stiffness_, dashpot_, 0.0},
+                         update->dt, scheme_);
+  } catch (const std::invalid_argument& e) {
+    error->all(FLERR, std::string("pair style gran/series: ") + e.what());
+  }
 
   double local[2] = {0.0, -std::numeric_limits<double>::infinity()};  // largest radius, -(smallest mass)
   for (int i = 0; i < atom->nlocal; ++i) {
@@ -189,11 +210,12 @@ void SeriesGranularPair::init_style() {
     const double lightest = -global[1];
     const double contact_time = std::numbers::pi * std::sqrt(0.5 * lightest / stiffness_);
     const double steps = contact_time / update->dt;
-    std::string message =
-        std::string("gran/series: ") + (series_ ? "series" : "parallel") + " model, K = " + number(stiffness_) +
-        ", R = " + number(dashpot_) + ", coating h = " + number(coating_) + "; dt = " + number(update->dt) +
-        " resolves an elastic binary contact (" + number(contact_time) + ") in " + number(steps) + " steps" +
-        (drop_on_exchange_ ? "; CONTROL RUN: history dropped when atoms migrate" : "") + "\n";
+    std::string message = std::string("gran/series: ") + (series_ ? "series" : "parallel") + " model, scheme " +
+                          std::string(to_string(scheme_)) + ", K = " + number(stiffness_) +
+                          ", R = " + number(dashpot_) + ", coating h = " + number(coating_) +
+                          "; dt = " + number(update->dt) + " resolves an elastic binary contact (" +
+                          number(contact_time) + ") in " + number(steps) + " steps" +
+                          (drop_on_exchange_ ? "; CONTROL RUN: history dropped when atoms migrate" : "") + "\n";
     if (std::isfinite(steps) && steps < 20.0) {
       message +=
           "WARNING: gran/series: fewer than 20 steps per contact; the contact time and restitution will "
@@ -219,10 +241,14 @@ void SeriesGranularPair::compute(int eflag, int vflag) {
   // setup() recomputes forces at a step already taken (start of each run): the
   // forces then follow from the stored history, as in the suite's load().
   const bool advance_history = update->setupflag == 0;
-  if (series_) {
-    evaluate<true>(advance_history);
+  if (!series_) {
+    evaluate<false, ContactEvents::touch>(advance_history);
+  } else if (scheme_.events == ContactEvents::step) {
+    evaluate<true, ContactEvents::step>(advance_history);
+  } else if (scheme_.events == ContactEvents::corrected) {
+    evaluate<true, ContactEvents::corrected>(advance_history);
   } else {
-    evaluate<false>(advance_history);
+    evaluate<true, ContactEvents::touch>(advance_history);
   }
   if (advance_history && contacts_path_ != "none" && update->ntimestep % contacts_every_ == 0) write_contacts();
 }
@@ -254,11 +280,21 @@ void SeriesGranularPair::write_contacts() {
   }
 }
 
-template <bool Series>
+template <bool Series, ContactEvents Events>
 void SeriesGranularPair::evaluate(bool advance_history) {
   constexpr ContactModel model = Series ? ContactModel::series : ContactModel::parallel;
   const double dt = update->dt;
-  const ContactUpdate<model> contact_update(ContactLaw{stiffness_, dashpot_, 0.0}, dt);
+  const ContactLaw law{stiffness_, dashpot_, 0.0};
+  const ContactUpdate<model> contact_update = [&] {
+    if constexpr (Series) {
+      return ContactUpdate<model>(law, dt, scheme_.update);
+    } else {
+      return ContactUpdate<model>(law, dt);
+    }
+  }();
+  // With corrected events a pair in contact last step is evaluated beyond r0
+  // too: it was released during this step, and its release correction acts.
+  constexpr bool kReleases = Events == ContactEvents::corrected;
   double** x = atom->x;
   double** v = atom->v;
   double** f = atom->f;
@@ -277,30 +313,50 @@ void SeriesGranularPair::evaluate(bool advance_history) {
       const Vec3 d(x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]);  // x_j - x_i
       const double r0 = radius[i] + radius[j] + extra;
       const double rsq = d.squaredNorm();
-      if (rsq >= 1.000001 * r0 * r0) continue;
-      const double r = std::sqrt(rsq);
-      if (r >= r0) continue;
       double previous = 0.0;
-      const bool known = history_->find(i, tag[j], previous);
-      double contact_force;
+      bool known = false;
+      if constexpr (kReleases) known = history_->find(i, tag[j], previous);
+      if (rsq >= 1.000001 * r0 * r0 && !(kReleases && known)) continue;
+      const double r = std::sqrt(rsq);
+      if (r >= r0 && !(kReleases && known && advance_history)) continue;
+      if constexpr (!kReleases) known = history_->find(i, tag[j], previous);
+      // applied: the force of this kick, the contact law's plus the corrections
+      // of the corrected events, which never enter the history.
+      double contact_force = 0.0, applied = 0.0;
       if (advance_history) {
         const Vec3 dv(v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]);
         const double approach = approach_increment(d, r, dv, dt);
-        contact_force = contact_update(known ? previous : 0.0, approach, r0 - r, !known);
+        if constexpr (Series) {
+          if (r >= r0) {  // released during this step: the correction only, no history
+            applied = contact_update.release_correction(previous, approach, r, r0);
+          } else {
+            contact_force = contact_update.template advance<Events>(known ? previous : 0.0, approach, r0 - r, !known);
+            applied = contact_force;
+            if (Events == ContactEvents::corrected && !known) {
+              applied += contact_update.start_correction(approach, r0 - r);
+            }
+          }
+        } else {
+          contact_force = contact_update(known ? previous : 0.0, approach, r0 - r, !known);
+          applied = contact_force;
+        }
       } else {
         if (!known) continue;
         contact_force = previous;
+        applied = previous;
       }
-      history_->append(i, tag[j], contact_force);
-      if (j < nlocal) history_->append(j, tag[i], contact_force);
+      if (r < r0) {
+        history_->append(i, tag[j], contact_force);
+        if (j < nlocal) history_->append(j, tag[i], contact_force);
+      }
       // Same arithmetic as the suite: force on j is +f n, on i is -f n.
       const double n[3] = {d.x() / r, d.y() / r, d.z() / r};
-      for (int k = 0; k < 3; ++k) f[i][k] -= contact_force * n[k];
+      for (int k = 0; k < 3; ++k) f[i][k] -= applied * n[k];
       if (j < nlocal) {
-        for (int k = 0; k < 3; ++k) f[j][k] += contact_force * n[k];
+        for (int k = 0; k < 3; ++k) f[j][k] += applied * n[k];
       }
       // ev_tally wants the force on i as fpair (x_i - x_j): the contact virial f r n (x) n.
-      if (evflag) ev_tally(i, j, nlocal, 0, 0.0, 0.0, contact_force / r, -d.x(), -d.y(), -d.z());
+      if (evflag) ev_tally(i, j, nlocal, 0, 0.0, 0.0, applied / r, -d.x(), -d.y(), -d.z());
     }
   }
   history_->commit();

@@ -3,8 +3,8 @@
 // (reference/PHYSICS.md section 2) with the same one-step update as the suite's kernels
 // (physics/contact_law.hpp, physics/pair_geometry.hpp).
 //
-//   pair_style gran/series K R [model series|parallel] [coating h] [history_exchange keep|drop]
-//                              [contacts FILE|none] [contacts_every N]
+//   pair_style gran/series K R [model series|parallel] [scheme NAME] [coating h]
+//                              [history_exchange keep|drop] [contacts FILE|none] [contacts_every N]
 //   pair_coeff * *
 //
 // K: spring constant [force/distance]; R: dashpot [force time/distance], "inf"
@@ -14,6 +14,15 @@
 //             closing distance over the step; a new contact counts only the approach
 //             after first touch; the history is dropped once r >= r0.
 //   parallel: f = K (r0 - r) + R s/dt (Kelvin-Voigt; no history needed).
+// scheme NAME: how the series law is integrated, one of the suite's six schemes
+// (physics/contact_scheme.hpp; reference/PHYSICS.md section 5): exp-touch (the
+// default, as above), exp-event, exp-step, euler-touch, euler-event, euler-step.
+// The event corrections of exp-event and euler-event are added to the force of
+// the kick, never to the history (the release correction acts in the step after
+// the last one in contact). The parallel model takes exp-touch only; euler-* are
+// refused when dt > 2 T_r. At the setup of a `run` the forces come from the
+// stored history alone: a run boundary at the step of a first touch or of a
+// release leaves out half of that step's correction.
 // s = r(t) - r(t+dt) is measured from the half-step velocities that drove the last
 // drift, which LAMMPS's velocity Verlet holds when forces are computed (see the
 // README's LAMMPS section for how the two schemes relate).
@@ -32,6 +41,8 @@
 #include <string>
 
 #include "pair.h"
+
+#include <shearbench/physics/contact_scheme.hpp>
 
 namespace shearbench::lammps {
 
@@ -53,7 +64,7 @@ class SeriesGranularPair : public LAMMPS_NS::Pair {
   void read_restart(FILE* fp) override;
 
  private:
-  template <bool Series>
+  template <bool Series, ContactEvents Events>
   void evaluate(bool advance_history);
   void allocate();
   void write_contacts();
@@ -62,6 +73,7 @@ class SeriesGranularPair : public LAMMPS_NS::Pair {
   double stiffness_ = 1.0;  // K
   double dashpot_ = 1.0;    // R
   bool series_ = true;
+  ContactScheme scheme_ = kPlainScheme;
   double coating_ = 0.0;  // h: r0 = r_i + r_j + 2 h
   bool drop_on_exchange_ = false;
   double largest_radius_ = 0.0;

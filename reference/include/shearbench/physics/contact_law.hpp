@@ -18,6 +18,7 @@
 #include <string_view>
 
 #include <shearbench/physics/contact_scheme.hpp>
+#include <shearbench/physics/pair_update.hpp>
 
 namespace shearbench {
 
@@ -77,10 +78,7 @@ struct ContactUpdate<ContactModel::series> {
   // is approximated by a whole step's (an O(dt^2) error of f).
   template <ContactEvents Events = ContactEvents::touch>
   [[nodiscard]] double advance(double force, double approach, double overlap, bool new_contact) const noexcept {
-    // A plain comparison, not std::fmin: that is a library call without
-    // -ffinite-math-only and would keep the contact law from vectorising.
-    if (Events != ContactEvents::step && new_contact && overlap < approach) approach = overlap;
-    return force * decay + gain * approach;
+    return pair::series_force<Events>(force, approach, overlap, new_contact, decay, gain);
   }
 
   [[nodiscard]] double operator()(double force, double approach, double overlap, bool new_contact) const noexcept {
@@ -93,8 +91,7 @@ struct ContactUpdate<ContactModel::series> {
   // of the impulse over dt, added to the force of this kick (not to the
   // history). Zero unless the pair closed during the step.
   [[nodiscard]] double start_correction(double approach, double overlap) const noexcept {
-    const double late = (overlap < approach ? overlap : approach) - 0.5 * approach;
-    return approach > 0.0 ? stiffness * late * late / (2.0 * approach) : 0.0;
+    return pair::start_correction(approach, overlap, stiffness);
   }
 
   // Corrected events, release (reference/PHYSICS.md section 5.2). The pair was
@@ -107,11 +104,7 @@ struct ContactUpdate<ContactModel::series> {
   // next kick. Zero when the pair was not separating.
   [[nodiscard]] double release_correction(double previous, double approach, double r,
                                           double contact_distance) const noexcept {
-    if (!(approach < 0.0)) return 0.0;
-    double theta = (contact_distance - r - approach) / -approach;
-    theta = theta < 0.0 ? 0.0 : (theta > 1.0 ? 1.0 : theta);
-    const double slope_step = advance(previous, approach, 0.0, false) - previous;
-    return previous * (theta - 0.5) + 0.5 * slope_step * (theta * theta - 0.25);
+    return pair::release_correction(previous, advance(previous, approach, 0.0, false), approach, r, contact_distance);
   }
 };
 
@@ -127,7 +120,7 @@ struct ContactUpdate<ContactModel::parallel> {
 
   [[nodiscard]] double operator()(double /*force*/, double approach, double overlap,
                                   bool /*new_contact*/) const noexcept {
-    return stiffness * overlap + damping_per_step * approach;
+    return pair::parallel_force(approach, overlap, stiffness, damping_per_step);
   }
 };
 

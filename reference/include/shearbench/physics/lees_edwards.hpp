@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include <shearbench/physics/pair_update.hpp>
 #include <shearbench/physics/units.hpp>
 
 namespace shearbench {
@@ -39,12 +40,7 @@ struct Separation {
 };
 
 [[nodiscard]] inline Separation minimum_image(const LeesEdwardsBox& box, double offset, Vec3 d) noexcept {
-  const double inv_side = 1.0 / box.side;
-  const double kz = std::nearbyint(d.z() * inv_side);
-  d.z() -= kz * box.side;
-  d.x() -= kz * offset;
-  d.x() -= std::nearbyint(d.x() * inv_side) * box.side;
-  d.y() -= std::nearbyint(d.y() * inv_side) * box.side;
+  const double kz = pair::minimum_image<true>(d.x(), d.y(), d.z(), box.side, 1.0 / box.side, offset);
   return {d, static_cast<int>(kz)};
 }
 
