@@ -336,8 +336,10 @@ double ColouredCellKernel::kick_drift(std::size_t first, std::size_t last) {
 // particles (to i, then to j), so that each particle's force is summed in the
 // unit's pair order. Batched per unit, in three passes: the minimum-image
 // separation of every candidate, kept (without a branch: the in/out test is
-// unpredictable) when it may be within r0; the relative velocity of the kept
-// ones and a prefetch of their history rows; then the contact law. Independent
+// unpredictable) when it may be within r0 (with corrected events, also when it
+// was in contact last step: it may have been released, and its release
+// correction is applied this step); the relative velocity of the kept ones and
+// a prefetch of their history rows; then the contact law. Independent
 // iterations let the square roots and divisions of successive pairs overlap;
 // passing the geometry through memory between the passes avoids whole-vector
 // reads of just-written Eigen temporaries, which stall on store forwarding
@@ -364,6 +366,8 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   std::uint32_t* __restrict kept_slots = scratch.kept.data();
   // Pairs with r^2 at or above this cannot have r < r0 after rounding of the sqrt.
   const double r0_squared_bound = r0 * r0 * (1.0 + 1e-12);
+  const PairHistoryTable& previous_table = history_[current_];
+  const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
   std::uint32_t kept = 0;
   for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
@@ -376,7 +380,13 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     g.separation.z() = dz;
     g.image_z = sep.image_z;
     kept_slots[kept] = c;
-    kept += dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+    unsigned keep = dx * dx + dy * dy + dz * dz < r0_squared_bound ? 1u : 0u;
+    if constexpr (F::events == ContactEvents::corrected) {
+      bool known = false;
+      (void)previous_table.find_or(i < j ? i : j, i < j ? j : i, previous_stamp, 0.0, known);
+      keep |= known ? 1u : 0u;  // bitwise: the tests are unpredictable
+    }
+    kept += keep;
   }
   for (std::uint32_t k = 0; k < kept; ++k) {
     const std::uint32_t c = kept_slots[k];
@@ -392,9 +402,7 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     history_[1 - current_].prefetch(row);
   }
 
-  const PairHistoryTable& previous_table = history_[current_];
   PairHistoryTable& next_table = history_[1 - current_];
-  const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
   double* __restrict fx = fx_.data();
   double* __restrict fy = fy_.data();
   double* __restrict fz = fz_.data();
@@ -404,16 +412,33 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     const PairGeometry& g = geometry[c];
     const double dx = g.separation.x(), dy = g.separation.y(), dz = g.separation.z();
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (r >= r0) continue;  // rare: r^2 within rounding of r0^2
+    // Rare without corrected events: r^2 within rounding of r0^2.
+    if (r >= r0 && F::events != ContactEvents::corrected) continue;
     const std::uint32_t i = first[c], j = second[c];
-    const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
     const std::uint32_t row = i < j ? i : j;
     const std::uint32_t partner = i < j ? j : i;
     bool known = false;
     const double before = previous_table.find_or(row, partner, previous_stamp, 0.0, known);
-    const double f = update(before, approach, r0 - r, !known);
-    if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
-    ++contacts;
+    if (r >= r0 && !known) continue;  // corrected events: beyond r0 and not released now
+    const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
+    // The force of this kick: the contact law's (with history), plus the
+    // corrections of the corrected events (never added to the history).
+    double f;
+    if constexpr (Model == ContactModel::series) {
+      if (r >= r0) {  // corrected events: released during this step, a correction only
+        f = update.release_correction(before, approach, r, r0);
+      } else {
+        const double next = update.template advance<F::events>(before, approach, r0 - r, !known);
+        if (!next_table.append(row, partner, next, next_stamp)) unit.overflow.push_back({row, partner, next});
+        ++contacts;
+        f = next;
+        if (F::events == ContactEvents::corrected && !known) f += update.start_correction(approach, r0 - r);
+      }
+    } else {
+      f = update(before, approach, r0 - r, !known);
+      if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
+      ++contacts;
+    }
     // f n on j, -f n on i, with n = d / r as the oracle forms it.
     const double pair_x = f * (dx / r), pair_y = f * (dy / r), pair_z = f * (dz / r);
     fx[i] -= pair_x;
@@ -620,8 +645,8 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
   unit.contacts = 0;
   unit.overflow.clear();
   if constexpr (Sample) unit.sample.contact_virial.setZero();
-  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()), offset, unit,
-                    scratch);
+  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
+                            offset, unit, scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {

@@ -106,6 +106,7 @@ class ColouredCellKernel {
       "(y, z) parity with the Lees-Edwards shift inside each unit, no atomics, per-slot pair history (bitwise "
       "identical for any thread count)";
   static constexpr int max_threads = kMaxKernelThreads;
+  static constexpr unsigned contact_events = kAllContactEvents;
 
   explicit ColouredCellKernel(const KernelSetup& setup);
 
