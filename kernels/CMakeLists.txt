@@ -1,19 +1,23 @@
-add_library(shearbench_kernels
-  registry.cpp
-  oracle/oracle_kernel.cpp
-  aos/aos_kernel.cpp
-  aos/lees_edwards_cells.cpp
-  cells_coloured/coloured_cell_kernel.cpp
-  cells_coloured/coloured_grid.cpp
-  soa/soa_system.cpp
-  soa/soa_kernel.cpp
-  simd/simd_kernel.cpp
-)
+# The kernel contract (include/: the Kernel interface, KernelSetup, the state
+# types): what the harness's public headers speak in.
+add_library(shearbench_kernel_contract INTERFACE)
+target_include_directories(shearbench_kernel_contract INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shearbench_kernel_contract INTERFACE shearbench_physics)
+
+# The kernels and their registry (registry/include: names, facts, make_kernel):
+# every kernel folder's sources, so that a new kernel is its folder and its line
+# in registry.cpp (README.md, "Adding a kernel"). The harness links this
+# privately, so that the command line reaches kernels only through the harness
+# (suite/include/shearbench/suite/kernel_catalogue.hpp); the benchmarks and the
+# tests link it themselves.
+file(GLOB shearbench_kernel_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+add_library(shearbench_kernels registry.cpp ${shearbench_kernel_sources})
 # soa: the pair loop vectorises only without errno semantics for sqrt, and uses
 # whole AVX-512 vectors where the target has them (GCC prefers 256 bits). The
 # same for the soa step loops (kick, drift) shared with simd.
 set_source_files_properties(soa/soa_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mprefer-vector-width=512")
 set_source_files_properties(soa/soa_system.cpp PROPERTIES COMPILE_OPTIONS "-mprefer-vector-width=512")
-target_include_directories(shearbench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(shearbench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/registry/include
                                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shearbench_kernels PUBLIC shearbench_physics OpenMP::OpenMP_CXX PRIVATE shearbench_options)
+target_link_libraries(shearbench_kernels PUBLIC shearbench_kernel_contract OpenMP::OpenMP_CXX
+                                         PRIVATE shearbench_options)

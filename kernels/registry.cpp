@@ -1,5 +1,6 @@
 #include <shearbench/kernels/registry.hpp>
 
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 
@@ -17,22 +18,75 @@ std::unique_ptr<Kernel> make_adapter(const KernelSetup& setup) {
   return std::make_unique<KernelAdapter<K>>(setup);
 }
 
+// What a kernel's registration states besides the traits its class declares
+// (name, description, threads, crosscheck tolerance, precision, schemes).
+struct Registration {
+  int display_order;              // KernelInfo::display_order
+  bool thread_invariant = false;  // KernelInfo::thread_invariant
+  std::string_view precision_twin{};
+};
+
 template <ContactKernel K>
-constexpr KernelInfo info_of() {
+constexpr KernelInfo registration(const Registration& r) {
   double tolerance = 1e-12;
   if constexpr (requires { K::crosscheck_tolerance; }) tolerance = K::crosscheck_tolerance;
   std::string_view precision = "double";
   if constexpr (requires { K::precision; }) precision = K::precision;
-  return {K::name, K::description, K::max_threads, tolerance, precision, contact_events_of<K>(), &make_adapter<K>};
+  return {.name = K::name,
+          .description = K::description,
+          .max_threads = K::max_threads,
+          .crosscheck_tolerance = tolerance,
+          .precision = precision,
+          .contact_events = contact_events_of<K>(),
+          .thread_invariant = r.thread_invariant,
+          .precision_twin = r.precision_twin,
+          .display_order = r.display_order,
+          .make = &make_adapter<K>};
 }
 
-// Explicit list rather than static self-registration: the order is fixed and
-// nothing depends on static-initialisation order or on the linker keeping
-// otherwise unreferenced objects.
-constexpr std::array kKernels{
-    info_of<OracleKernel>(), info_of<AosKernel>(),  info_of<ColouredCellKernel>(),
-    info_of<SoaKernel>(),    info_of<SimdKernel>(), info_of<SimdFloatKernel>(),
-};
+template <std::size_t N>
+constexpr std::array<KernelInfo, N> in_display_order(std::array<KernelInfo, N> kernels) {
+  std::sort(kernels.begin(), kernels.end(),
+            [](const KernelInfo& a, const KernelInfo& b) { return a.display_order < b.display_order; });
+  return kernels;
+}
+
+template <std::size_t N>
+constexpr const KernelInfo* registered(const std::array<KernelInfo, N>& kernels, std::string_view name) {
+  for (const KernelInfo& k : kernels) {
+    if (k.name == name) return &k;
+  }
+  return nullptr;
+}
+
+// The facts hold together: display orders are 0..N-1, names are unique, and a
+// precision twin is registered, at the other precision, with this kernel as its twin.
+template <std::size_t N>
+constexpr bool consistent(const std::array<KernelInfo, N>& kernels) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (kernels[i].display_order != static_cast<int>(i)) return false;
+    if (registered(kernels, kernels[i].name) != &kernels[i]) return false;
+    if (kernels[i].precision_twin.empty()) continue;
+    const KernelInfo* twin = registered(kernels, kernels[i].precision_twin);
+    if (twin == nullptr || twin->precision == kernels[i].precision || twin->precision_twin != kernels[i].name) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Explicit list rather than static self-registration: nothing depends on
+// static-initialisation order or on the linker keeping otherwise unreferenced
+// objects. A kernel is one line here; its class states the rest.
+constexpr std::array kKernels = in_display_order(std::array{
+    registration<OracleKernel>({.display_order = 0, .thread_invariant = true}),  // serial: one thread count
+    registration<AosKernel>({.display_order = 1, .thread_invariant = true}),
+    registration<ColouredCellKernel>({.display_order = 2, .thread_invariant = true}),
+    registration<SoaKernel>({.display_order = 3, .thread_invariant = true}),
+    registration<SimdKernel>({.display_order = 4, .thread_invariant = true, .precision_twin = "simd-float"}),
+    registration<SimdFloatKernel>({.display_order = 5, .thread_invariant = true, .precision_twin = "simd"}),
+});
+static_assert(consistent(kKernels), "display orders must be 0..N-1, names unique, and precision twins mutual");
 
 }  // namespace
 
@@ -71,14 +125,7 @@ std::string kernel_at_precision(std::string_view kernel, std::string_view precis
   }
   const KernelInfo& info = find_kernel(kernel);
   if (info.precision == precision) return std::string(kernel);
-  // Twins are named <double kernel>-float.
-  constexpr std::string_view suffix = "-float";
-  const std::string twin = precision == "float"       ? std::string(kernel) + std::string(suffix)
-                           : kernel.ends_with(suffix) ? std::string(kernel.substr(0, kernel.size() - suffix.size()))
-                                                      : std::string();
-  for (const auto& other : kKernels) {
-    if (other.name == twin && other.precision == precision) return twin;
-  }
+  if (!info.precision_twin.empty()) return std::string(info.precision_twin);  // at the other precision
   std::string with;
   for (const auto& other : kKernels) {
     if (other.precision != precision) continue;

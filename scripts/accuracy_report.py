@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The speed-versus-accuracy trade of the contact schemes.
 
-Usage: scripts/accuracy_report.py results/
+Usage: scripts/accuracy_report.py results/ [SHEARBENCH]
 
 Joins results/accuracy_by_step.csv and accuracy_step_orders.csv (`shearbench
 accuracy`: worst relative e error over T_n/T_r in [0, 0.5] and random touch
@@ -10,7 +10,9 @@ particle-steps/s of every kernel and scheme it implements, N = 10976,
 phi = 0.6, one thread, dt = T_n/50). Writes results/accuracy_pareto.csv (every
 choice with its cost and whether it is on its kernel's Pareto front),
 results/accuracy.md (tables) and prints the cheapest choice per kernel for e
-errors of 1e-2, 1e-3 and 1e-4.
+errors of 1e-2, 1e-3 and 1e-4. Kernels are listed in the registry's display
+order and their precision is the registry's, both read from `SHEARBENCH kernels
+--json` (default: build/release/suite/cli/shearbench of this checkout).
 
 Cost of a choice = time to advance one particle by one T_n = (seconds per
 particle-step) / (dt / T_n). The cost per step is measured at dt = T_n/50 and
@@ -25,6 +27,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_report import atomic_write, medians  # noqa: E402
+from kernel_facts import kernel_facts  # noqa: E402
 
 TARGETS = (1e-2, 1e-3, 1e-4)
 PLAIN = "exp-touch"
@@ -63,22 +66,20 @@ def read_costs(path):
     return data, costs
 
 
-def precision_of(kernel):
-    return "float" if kernel.endswith("-float") else "double"
-
-
-def main(out_dir):
+def main(out_dir, shearbench):
+    facts = {k["name"]: k for k in kernel_facts(shearbench)}
     errors = read_errors(os.path.join(out_dir, "accuracy_by_step.csv"))
     orders = read_orders(os.path.join(out_dir, "accuracy_step_orders.csv"))
     data, costs = read_costs(os.path.join(out_dir, "scheme_costs.json"))
-    # The registry's order (shearbench kernels); the JSON's order is shuffled by random interleaving.
-    registry_order = ["oracle", "aos", "cells-coloured", "soa", "simd", "simd-float"]
-    kernels = sorted({kernel for kernel, _ in costs},
-                     key=lambda k: (registry_order.index(k) if k in registry_order else len(registry_order), k))
+    unknown = sorted({kernel for kernel, _ in costs} - facts.keys())
+    if unknown:
+        sys.exit(f"scheme_costs.json has kernels that {shearbench} does not register: {', '.join(unknown)}")
+    # The registry's display order; the JSON's order is shuffled by random interleaving.
+    kernels = sorted({kernel for kernel, _ in costs}, key=lambda k: facts[k]["display_order"])
 
     choices = []  # (kernel, scheme, precision, dt, error, cost)
     for (kernel, scheme), rate in costs.items():
-        precision = precision_of(kernel)
+        precision = facts[kernel]["precision"]
         for dt, error in sorted(errors.get((scheme, precision), {}).items()):
             cost = 1e9 / rate / dt  # ns per particle per T_n
             choices.append([kernel, scheme, precision, dt, error, cost, False])
@@ -194,6 +195,8 @@ def main(out_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         sys.exit(__doc__)
-    main(sys.argv[1])
+    default = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "release", "suite", "cli",
+                           "shearbench")
+    main(sys.argv[1], sys.argv[2] if len(sys.argv) == 3 else default)

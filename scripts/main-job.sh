@@ -8,7 +8,7 @@ source scripts/setup.sh
 
 shearbench=build/release/suite/cli/shearbench
 "$shearbench" figures --out results
-kernels=$("$shearbench" kernels | awk '{print $1}' | tr '\n' ' ')
+kernels=$(python3 scripts/kernel_facts.py "$shearbench")  # the registry's display order
 gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/figures.gp
 
 
@@ -46,8 +46,8 @@ build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=9 -
   --benchmark_report_aggregates_only=true \
   --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
 mv results/scheme_costs.json.tmp results/scheme_costs.json
-python3 scripts/accuracy_report.py results
-gnuplot -e "dir='results'" scripts/plot/accuracy.gp
+python3 scripts/accuracy_report.py results "$shearbench"
+gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/accuracy.gp
 
 # The rheology study of the paper's Section V (N = 108, both readings of its time
 # unit), two points side by side; points already in results/rheology/paper are

@@ -7,6 +7,7 @@ add_library(shearbench_suite
   src/configuration_dump.cpp
   src/constitutive_fit.cpp
   src/convergence.cpp
+  src/kernel_catalogue.cpp
   src/lammps_export.cpp
   src/memory_estimate.cpp
   src/packing.cpp
@@ -24,8 +25,10 @@ add_library(shearbench_suite
   src/validate.cpp
 )
 target_include_directories(shearbench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(shearbench_suite PUBLIC shearbench_kernels shearbench_reference fmt::fmt
-                                       PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+# The kernel library is private: the harness's headers speak in the kernel
+# contract only, and its users reach the kernels through kernel_catalogue.hpp.
+target_link_libraries(shearbench_suite PUBLIC shearbench_kernel_contract shearbench_reference fmt::fmt
+                                       PRIVATE shearbench_kernels tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
                                        PRIVATE shearbench_options)
 
 add_subdirectory(cli)

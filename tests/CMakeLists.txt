@@ -4,9 +4,10 @@ include(GoogleTest)
 # The fast subset that CI also runs under AddressSanitizer and
 # UndefinedBehaviorSanitizer (scripts/sanitize.sh, label sanitize_subset): the
 # model and its analytic solutions, the statistics, the contact schemes, every
-# kernel against the oracle on 1 and 2 threads, and a resumed study point.
+# kernel against the oracle on 1 and 2 threads, the registry's facts, and a
+# resumed study point.
 set(SHEARBENCH_SANITIZE_SUBSET reference_test kinetic_theory_test statistics_test physics_test collision_test
-                               contact_scheme_test kernel_crosscheck_test rheology_test)
+                               contact_scheme_test kernel_crosscheck_test kernel_registry_test rheology_test)
 
 # One executable per area; each test case is registered with ctest separately.
 function(shearbench_test name)
@@ -27,10 +28,10 @@ shearbench_test(statistics_test SOURCES statistics_test.cpp LIBS shearbench_suit
 shearbench_test(rheology_test SOURCES rheology_test.cpp LIBS shearbench_suite)
 shearbench_test(physics_test SOURCES physics_test.cpp LIBS shearbench_physics)
 shearbench_test(packing_test SOURCES packing_test.cpp LIBS shearbench_suite)
-shearbench_test(collision_test SOURCES collision_test.cpp LIBS shearbench_suite)
-shearbench_test(contact_scheme_test SOURCES contact_scheme_test.cpp LIBS shearbench_suite)
-shearbench_test(shear_test SOURCES shear_test.cpp LIBS shearbench_suite)
-shearbench_test(cli_test SOURCES cli_test.cpp LIBS shearbench_suite nlohmann_json::nlohmann_json)
+shearbench_test(collision_test SOURCES collision_test.cpp LIBS shearbench_kernels shearbench_suite)
+shearbench_test(contact_scheme_test SOURCES contact_scheme_test.cpp LIBS shearbench_kernels shearbench_suite)
+shearbench_test(shear_test SOURCES shear_test.cpp LIBS shearbench_kernels shearbench_suite)
+shearbench_test(cli_test SOURCES cli_test.cpp LIBS shearbench_kernels shearbench_suite nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>"
                                            SHEARBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(cli_test shearbench)
@@ -41,6 +42,7 @@ shearbench_test(file_safety_test SOURCES file_safety_test.cpp LIBS nlohmann_json
 target_compile_definitions(file_safety_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>")
 add_dependencies(file_safety_test shearbench)
 shearbench_test(kernel_crosscheck_test SOURCES kernel_crosscheck_test.cpp LIBS shearbench_kernels shearbench_suite)
+shearbench_test(kernel_registry_test SOURCES kernel_registry_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_race_test SOURCES kernel_race_test.cpp LIBS shearbench_kernels shearbench_suite shearbench_race_variants)
 
 # shearbench-lammps against the suite (built only when LAMMPS was found). The
@@ -61,14 +63,14 @@ if(TARGET shearbench-lammps)
     SHEARBENCH_LAMMPS_EXAMPLES="${PROJECT_SOURCE_DIR}/suite/lammps/examples")
   foreach(name lammps_collision_test lammps_driver_test lammps_shear_test lammps_stress_test)
     add_executable(${name} ${name}.cpp)
-    target_link_libraries(${name} PRIVATE shearbench_lammps_test_support shearbench_suite shearbench_options
-                                          GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE shearbench_lammps_test_support shearbench_kernels shearbench_suite
+                                          shearbench_options GTest::gtest_main)
     add_dependencies(${name} shearbench-lammps)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT 300 LABELS lammps)
   endforeach()
 endif()
-shearbench_test(scene_test SOURCES scene_test.cpp LIBS shearbench_suite)
+shearbench_test(scene_test SOURCES scene_test.cpp LIBS shearbench_kernels shearbench_suite)
 target_compile_definitions(scene_test PRIVATE SHEARBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 shearbench_test(stability_test SOURCES stability_test.cpp LIBS shearbench_suite)
 shearbench_test(float_precision_test SOURCES float_precision_test.cpp LIBS shearbench_kernels shearbench_suite)

@@ -366,6 +366,47 @@ TEST(CommandLine, RunRejectsABadSceneAndWritesNothing) {
 namespace shearbench {
 namespace {
 
+// `kernels --json`: every registered kernel in display order with every fact
+// of its registration (what scripts read instead of their own lists).
+TEST(CommandLine, KernelsJsonStatesEveryRegisteredKernelsFacts) {
+  const Outcome outcome = run("kernels --json");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json = nlohmann::json::parse(outcome.output)["kernels"];
+  const auto registry = registered_kernels();
+  ASSERT_EQ(json.size(), registry.size()) << outcome.output;
+  for (std::size_t i = 0; i < registry.size(); ++i) {
+    const KernelInfo& k = registry[i];
+    const auto& j = json[i];
+    SCOPED_TRACE(std::string(k.name));
+    EXPECT_EQ(j["name"], k.name);
+    EXPECT_EQ(j["description"], k.description);
+    EXPECT_EQ(j["max_threads"], k.max_threads);
+    EXPECT_EQ(j["crosscheck_tolerance"].get<double>(), k.crosscheck_tolerance);
+    EXPECT_EQ(j["precision"], k.precision);
+    EXPECT_EQ(j["thread_invariant"], k.thread_invariant);
+    if (k.precision_twin.empty()) {
+      EXPECT_TRUE(j["precision_twin"].is_null()) << j;
+    } else {
+      EXPECT_EQ(j["precision_twin"], k.precision_twin);
+    }
+    EXPECT_EQ(j["display_order"], k.display_order);
+    std::vector<std::string> schemes;
+    for (const NamedScheme& s : kContactSchemes) {
+      if (implements(k, s.scheme)) schemes.emplace_back(s.name);
+    }
+    EXPECT_EQ(j["schemes"].get<std::vector<std::string>>(), schemes);
+  }
+  // The plain listing, one kernel a line, in the same order.
+  const Outcome plain = run("kernels");
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  std::size_t at = 0;
+  for (const KernelInfo& k : registry) {
+    const std::size_t line = plain.output.find(std::string(k.name) + " ", at);
+    ASSERT_NE(line, std::string::npos) << k.name << " in order in\n" << plain.output;
+    at = line + k.name.size();
+  }
+}
+
 TEST(CommandLine, CrosscheckPrintsEveryKernelAndPasses) {
   const Outcome outcome = run("crosscheck --n 500 --phi 0.5 --prepare 100");
   ASSERT_EQ(outcome.status, 0) << outcome.output;

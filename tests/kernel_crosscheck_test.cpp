@@ -12,10 +12,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <ostream>
 #include <random>
 #include <set>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -32,20 +34,20 @@ namespace {
 
 using test::case_name;
 using test::KernelCase;
-using test::kThreadInvariantKernels;
 
 // 1 and 2 threads against the oracle; more in KernelDeterminism (bitwise).
 std::vector<KernelCase> kernel_cases() { return test::kernel_cases(/*with_oracle=*/false); }
 
-// The relative tolerance of a kernel's one-step results against the oracle:
-// round-off of double for double kernels; kernels that compute in float state
-// theirs (simd-float: kernels/simd/README.md). For simd-float the largest
+// The relative tolerance of a kernel's one-step results against the oracle, the
+// registry's crosscheck_tolerance: round-off of double (1e-12) for double
+// kernels; kernels that compute in float state theirs (simd-float's 1e-5:
+// kernels/simd/README.md). For simd-float the largest
 // measured differences are 1.9e-6 after one step (the parallel model, N = 32,
 // phi = 0.5: force and kick) and 4.5e-6 at step 60 of the exp-event trajectory,
 // 2.25e-6 once divided by the growth factor below; its 1e-5 is 4.4 times the
 // latter, so a float kernel five times less accurate fails (1.5e-6 was tried:
 // it fails those cases).
-double base_tolerance(const std::string& kernel) { return kernel == "simd-float" ? 1e-5 : 1e-12; }
+double base_tolerance(const std::string& kernel) { return find_kernel(kernel).crosscheck_tolerance; }
 
 // Trajectories diverge chaotically from round-off, so the tolerance grows with
 // time, by a decade per 200 steps. Observed for `aos` (regrouped net-force sums
@@ -627,13 +629,42 @@ TEST_P(KernelCrosscheck, LatticeNetForcesAreExactlyZeroWithoutRaces) {
 
 INSTANTIATE_TEST_SUITE_P(RegisteredKernels, KernelCrosscheck, ::testing::ValuesIn(kernel_cases()), case_name);
 
+// The crosschecks cover the registry: every registered kernel but the oracle, on
+// 1 and 2 threads as far as it takes them, runs every KernelCrosscheck test. A
+// kernel is crosschecked by its registration line alone, and one left out of the
+// cases fails here.
+TEST(KernelCrosscheckCoverage, EveryRegisteredKernelRunsEveryCrosscheck) {
+  std::set<std::string> expected;
+  for (const KernelInfo& info : registered_kernels()) {
+    if (info.name == "oracle") continue;
+    for (int t = 1; t <= std::min(info.max_threads, 2); ++t) {
+      expected.insert(::testing::PrintToString(KernelCase{std::string(info.name), t}));
+    }
+  }
+  // The instantiated tests, filtered out or not: per test, the cases it runs on.
+  std::map<std::string, std::set<std::string>> cases_of_test;
+  const ::testing::UnitTest& unit = *::testing::UnitTest::GetInstance();
+  for (int i = 0; i < unit.total_test_suite_count(); ++i) {
+    const ::testing::TestSuite& suite = *unit.GetTestSuite(i);
+    if (std::string_view(suite.name()) != "RegisteredKernels/KernelCrosscheck") continue;
+    for (int j = 0; j < suite.total_test_count(); ++j) {
+      const ::testing::TestInfo& test = *suite.GetTestInfo(j);
+      const std::string name = test.name();
+      ASSERT_NE(test.value_param(), nullptr) << name;
+      cases_of_test[name.substr(0, name.find('/'))].insert(test.value_param());
+    }
+  }
+  ASSERT_GE(cases_of_test.size(), 10u) << "the KernelCrosscheck tests were not found";
+  for (const auto& [test, cases] : cases_of_test) EXPECT_EQ(cases, expected) << test;
+}
+
 // Kernels that claim it give bitwise the same trajectory on every thread count,
 // sheared and (their other instantiation) unsheared: 1 to 4 threads, so more
 // threads than the 2 cores of the test machine (oversubscribed) and a thread
 // count that splits the ranges unevenly.
 TEST(KernelDeterminism, ThreadInvariantKernelsAreBitwiseIdenticalForEveryThreadCount) {
   for (const KernelInfo& info : registered_kernels()) {
-    if (!kThreadInvariantKernels.contains(std::string(info.name)) || info.max_threads < 2) continue;
+    if (!info.thread_invariant || info.max_threads < 2) continue;
     for (const double shear_rate : {kShearRate, 0.0}) {
       SCOPED_TRACE(std::string(info.name) + " shear rate " + std::to_string(shear_rate));
       // Several thousand particles, so that every thread owns a real range.

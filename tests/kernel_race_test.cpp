@@ -33,7 +33,6 @@ namespace shearbench {
 namespace {
 
 // Kernels that claim bitwise identical results for every thread count.
-using test::kThreadInvariantKernels;
 
 // Cells per side of the `cells-coloured` grid (coloured_grid.cpp): the test
 // states which parities and sizes its cases cover.
@@ -183,7 +182,7 @@ TEST(KernelRace, ThreadInvariantKernelsAreBitwiseIdenticalOnOneToFourThreadsUnde
     parities.insert(coloured_cells_per_side(p.setup.box.side, c.r0 + c.skin) % 2);
     expect_fractional_offset(p.setup, c, p.state.step);
     for (const KernelInfo& info : registered_kernels()) {
-      if (!kThreadInvariantKernels.contains(std::string(info.name)) || info.max_threads < 2) continue;
+      if (!info.thread_invariant || info.max_threads < 2) continue;
       SCOPED_TRACE(std::string(info.name) + ", " + describe(c, p.setup));
       std::vector<SystemState> finals;
       std::vector<StepSample> sums;

@@ -32,8 +32,6 @@ using test::case_name;
 using test::kernel_cases;
 using test::KernelCase;
 
-bool thread_invariant(const std::string& kernel) { return test::kThreadInvariantKernels.contains(kernel); }
-
 ShearScene resume_scene(const KernelCase& c, ContactScheme scheme) {
   ShearScene scene;
   scene.particles = 2048;  // an fcc lattice of 8^3 cells: packable at r0 = 2.06
@@ -132,7 +130,7 @@ TEST_P(KernelResume, SaveAndLoadMidRunContinueBitForBit) {
     // Thread counts to resume on: this one, and for a kernel that claims
     // thread invariance 1 to 3 (more than the 2 cores: oversubscribed).
     std::vector<int> resume_threads{c.threads};
-    if (thread_invariant(c.name)) {
+    if (find_kernel(c.name).thread_invariant) {
       for (int t = 1; t <= std::min(find_kernel(c.name).max_threads, 3); ++t) {
         if (t != c.threads) resume_threads.push_back(t);
       }

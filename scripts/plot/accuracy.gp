@@ -1,6 +1,6 @@
 # The speed-versus-accuracy study from the CSVs of `shearbench accuracy`
-# and scripts/accuracy_report.py. Usage:
-#   gnuplot -e "dir='results'" scripts/plot/accuracy.gp
+# and scripts/accuracy_report.py. Usage (kernels: scripts/kernel_facts.py, the registry's display order):
+#   gnuplot -e "dir='results'; kernels='oracle aos'" scripts/plot/accuracy.gp
 # Each PNG is drawn to a temporary name and renamed, so a figure is never half-written.
 
 set datafile separator comma
@@ -29,8 +29,7 @@ plot for [k=1:words(schemes)] dir."/accuracy_by_step.csv" every ::1 using 3:(pic
 set output
 system("mv ".out.".tmp ".out)
 
-# Error against cost, every choice (scheme x dt) of three kernels, and their Pareto fronts.
-kernels = "soa simd simd-float aos"
+# Error against cost, every choice (scheme x dt) of the kernels given, and their Pareto fronts.
 on_kernel(kernel, column) = (strcol(1) eq kernel) ? column(column) : NaN
 front(kernel, column) = (strcol(1) eq kernel && strcol(7) eq "1") ? column(column) : NaN
 out = dir."/accuracy_pareto.png"

@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(shearbench_bench kernel_bench.cpp)
-target_link_libraries(shearbench_bench PRIVATE shearbench_suite benchmark::benchmark shearbench_options)
+target_link_libraries(shearbench_bench PRIVATE shearbench_kernels shearbench_suite benchmark::benchmark shearbench_options)
 target_compile_definitions(shearbench_bench PRIVATE SHEARBENCH_GIT_REVISION="${SHEARBENCH_GIT_REVISION}"
                                                     SHEARBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
 

@@ -5,9 +5,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/kernel_catalogue.hpp>
 
 #include "commands.hpp"
 #include "json_output.hpp"
@@ -39,7 +39,7 @@ void add_collide_command(CLI::App& app) {
                     "Run explicit Euler even where dt > 2 T_r makes it unstable");
   command->add_flag("--json", options->json, "Print one JSON object");
   command->callback([options] {
-    options->setup.kernel = kernel_at_precision(options->setup.kernel, options->precision);
+    options->setup.kernel = catalogue::at_precision(options->setup.kernel, options->precision);
     const CollisionSetup& setup = options->setup;
     const CollisionMeasurement simulated = simulate_collision(setup);
     const auto analytic = setup.model == ContactModel::series ? reference::series_collision(setup.ratio)

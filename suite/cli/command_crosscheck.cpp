@@ -14,8 +14,8 @@
 
 #include <fmt/format.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/kernel_catalogue.hpp>
 #include <shearbench/suite/shear_run.hpp>
 #include <shearbench/suite/validate.hpp>
 
@@ -104,7 +104,7 @@ void add_crosscheck_command(CLI::App& app) {
     auto run = [&](const std::string& kernel, int threads) {
       KernelSetup k = setup;
       k.threads = threads;
-      auto instance = make_kernel(kernel, k);
+      auto instance = catalogue::make(kernel, k);
       instance->load(start);
       for (std::uint64_t step = 0; step < options->scene.steps; ++step) instance->step(false);
       SystemState out;
@@ -120,7 +120,7 @@ void add_crosscheck_command(CLI::App& app) {
     fmt::print("{:<16} {:>7} {:>11} {:>11} {:>11} {:>9} {:>10}  {}\n", "kernel", "threads", "position", "velocity",
                "force", "unmatched", "tolerance", "verdict");
     bool all_pass = true;
-    for (const KernelInfo& info : registered_kernels()) {
+    for (const KernelEntry& info : catalogue::kernels()) {
       if (info.name == "oracle") continue;
       for (int threads = 1; threads <= std::min(info.max_threads, 2); ++threads) {
         const Difference d = compare(reference, run(std::string(info.name), threads), setup.box.side);

@@ -10,11 +10,11 @@
 
 #include <fmt/format.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/suite/atomic_file.hpp>
 #include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/convergence.hpp>
+#include <shearbench/suite/kernel_catalogue.hpp>
 
 #include "commands.hpp"
 #include "curve_table.hpp"
@@ -95,7 +95,7 @@ void add_figures_command(CLI::App& app) {
   command->callback([out] {
     require_output_path("--out", *out);
     Figures figures;
-    for (const KernelInfo& kernel : registered_kernels()) {
+    for (const KernelEntry& kernel : catalogue::kernels()) {
       for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
         simulate_kernel(kernel.name, model, figures);
       }

@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/validate.hpp>
 

@@ -1,12 +1,11 @@
 #pragma once
 // The parameters of the tests that run every registered kernel: each kernel on 1
 // and 2 threads (more threads are tested where bitwise identity is the claim),
-// readable test names, and the kernels that claim bitwise identical results for
-// every thread count.
+// and readable test names. Which kernels claim bitwise identical results for
+// every thread count is the registry's KernelInfo::thread_invariant.
 
 #include <algorithm>
 #include <ostream>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -39,8 +38,5 @@ inline std::string case_name(const ::testing::TestParamInfo<KernelCase>& info) {
   std::replace(name.begin(), name.end(), '-', '_');
   return name;
 }
-
-// Kernels that claim bitwise identical results for every thread count.
-inline const std::set<std::string> kThreadInvariantKernels = {"aos", "cells-coloured", "soa", "simd", "simd-float"};
 
 }  // namespace shearbench::test

@@ -1,5 +1,9 @@
 #pragma once
-// Run-time selection of kernels by name.
+// Run-time selection of kernels by name, and the facts about each kernel that
+// tests, the harness and scripts (through `shearbench kernels --json`) read
+// instead of keeping their own lists. The harness's public headers need only the
+// kernel contract (kernel.hpp); this header is for the harness's sources, the
+// benchmarks and the tests.
 
 #include <memory>
 #include <span>
@@ -19,9 +23,18 @@ struct KernelInfo {
   double crosscheck_tolerance;
   std::string_view precision;  // of the pair arithmetic: "double" or "float" (K::precision)
   unsigned contact_events;     // bit set of the ContactEvents it implements (contact_events_of)
+  // Bitwise identical results for every thread count it takes (a serial kernel
+  // has one); the determinism and resume tests compare bit for bit where true.
+  bool thread_invariant;
+  // The registered kernel that runs the same layout at the other precision
+  // (simd <-> simd-float); empty when there is none.
+  std::string_view precision_twin;
+  // Rank in tables, plots and listings (0 first); registered_kernels() is in this order.
+  int display_order;
   std::unique_ptr<Kernel> (*make)(const KernelSetup&);
 };
 
+// In display order.
 [[nodiscard]] std::span<const KernelInfo> registered_kernels() noexcept;
 
 // Throws std::invalid_argument naming the kernel and listing the known ones,
@@ -35,7 +48,7 @@ struct KernelInfo {
 void require_implemented(const KernelInfo& info, const ContactScheme& scheme);
 
 // The registered kernel that runs `kernel`'s layout at `precision` ("double" or
-// "float"): the kernel itself, or its float twin (simd -> simd-float). Throws
+// "float"): the kernel itself, or its precision twin (simd -> simd-float). Throws
 // std::invalid_argument naming the value and the kernels that have it.
 [[nodiscard]] std::string kernel_at_precision(std::string_view kernel, std::string_view precision);
 
