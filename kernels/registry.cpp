@@ -54,12 +54,18 @@ const KernelInfo& find_kernel(std::string_view name) {
   throw std::invalid_argument("unknown kernel '" + std::string(name) + "': choose one of " + kernel_names());
 }
 
+void require_thread_count(const KernelInfo& info, int threads) {
+  if (threads < 1 || threads > info.max_threads) {
+    throw std::invalid_argument("threads = " + std::to_string(threads) + " is out of range for kernel '" +
+                                std::string(info.name) + "': it must be in [1, " + std::to_string(info.max_threads) +
+                                "]");
+  }
+}
+
 std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& setup) {
   const KernelInfo& info = find_kernel(name);
-  if (setup.threads < 1 || setup.threads > info.max_threads) {
-    throw std::invalid_argument("threads = " + std::to_string(setup.threads) + " is out of range for kernel '" +
-                                std::string(name) + "': it must be between 1 and " + std::to_string(info.max_threads));
-  }
+  // A library boundary: callers outside the harness may pass anything.
+  require_thread_count(info, setup.threads);
   require_implemented(info, setup.scheme);
   check_contact_scheme(setup.model, setup.law, setup.dt, setup.scheme, setup.allow_unstable_scheme);
   return info.make(setup);

@@ -84,6 +84,13 @@ std::string shear_scene(const std::string& particles = "count = 32\nvolume_fract
          time + "\n\n[sampling]\nprofile_bins = 4\n" + sampling + "\n\n[run]\noutput = \"out\"\n" + run + "\n";
 }
 
+// shear_scene() with contact.scheme = `scheme` (a TOML value, quoted or not), on line 12.
+std::string scheme_scene(const std::string& scheme) {
+  std::string text = shear_scene();
+  const std::string ratio = "ratio = 0.3\n";
+  return text.replace(text.find(ratio), ratio.size(), ratio + "scheme = " + scheme + "\n");
+}
+
 // One row of the table. `files` are written into the working folder first
 // (name, contents); "{dir}" in the arguments is replaced by that folder.
 struct Row {
@@ -197,8 +204,20 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"plan_threads_0",
             "plan scene.toml --threads 0",
             2,
-            "threads = 0 is out of range: it must be at least 1",
+            "scene.toml: threads = 0 is out of range for kernel '[a-z-]+': it must be in \\[1, [0-9]+\\]",
             {{"scene.toml", shear_scene()}}},
+        // contact.scheme: a bad name at its line and column, with the six names.
+        Row{"scene_scheme_unknown",
+            "run scene.toml",
+            2,
+            "scene.toml:12:10: contact.scheme = \"rk4\" is not allowed: it must be one of exp-touch, exp-event, "
+            "exp-step, euler-touch, euler-event, euler-step",
+            {{"scene.toml", scheme_scene("\"rk4\"")}}},
+        Row{"scene_scheme_wrong_type",
+            "plan scene.toml",
+            2,
+            "contact.scheme = 3 has the wrong type: expected a string",
+            {{"scene.toml", scheme_scene("3")}}},
         Row{"scene_threads_wrap",
             "plan scene.toml",
             2,
@@ -294,6 +313,22 @@ TEST(CollisionScene, RunWritesAnalyticValuesAndUnits) {
   EXPECT_TRUE(json["simulated"]["restitution"].is_number()) << json;
   EXPECT_NE(json["units"].get<std::string>().find("T_n"), std::string::npos) << json;
   EXPECT_LT(std::abs(json["error"]["restitution"].get<double>()), 0.05) << json;
+}
+
+// A scene's contact.scheme is the run's: summary.json names it (the plain
+// exp-touch without the key).
+TEST(SceneScheme, RunUsesTheScenesScheme) {
+  Scratch scratch;
+  write(scratch.path() / "plain.toml", shear_scene());
+  write(scratch.path() / "event.toml", scheme_scene("\"exp-event\""));
+  const Outcome plain = run_in(scratch.path(), "run plain.toml --quiet --json --kernel oracle --out plain");
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  const Outcome event = run_in(scratch.path(), "run event.toml --quiet --json --kernel oracle --out event");
+  ASSERT_EQ(event.status, 0) << event.output;
+  const auto plain_summary = nlohmann::json::parse(read(scratch.path() / "plain" / "summary.json"));
+  const auto event_summary = nlohmann::json::parse(read(scratch.path() / "event" / "summary.json"));
+  EXPECT_EQ(plain_summary["parameters"]["scheme"], "exp-touch");
+  EXPECT_EQ(event_summary["parameters"]["scheme"], "exp-event");
 }
 
 // summary.json records the build flags and every kernel/threads stretch of a

@@ -355,7 +355,8 @@ TEST(CommandLine, RunRejectsABadSceneAndWritesNothing) {
   std::fclose(f);
   const Outcome outcome = run("run " + file.string() + " --out " + (dir / "out").string());
   EXPECT_EQ(outcome.status, 2) << outcome.output;
-  EXPECT_NE(outcome.output.find("particles.volume_fraction = 0.9"), std::string::npos) << outcome.output;
+  EXPECT_NE(outcome.output.find("bad.toml: volume fraction phi = 0.9 is out of range"), std::string::npos)
+      << outcome.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   std::filesystem::remove_all(dir);
 }

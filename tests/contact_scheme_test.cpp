@@ -131,7 +131,7 @@ TEST(ContactSchemes, AVanishingRelaxationTimeSticksAndStaysBounded) {
     EXPECT_EQ(run.restitution, 0.0);
 
     KernelSetup kernel_setup;
-    kernel_setup.law = {1.0, dashpot_for_ratio(kRatio), 2.0};
+    kernel_setup.law = ContactLaw::from_ratio(1.0, kRatio, 1.0, 2.0);
     kernel_setup.dt = 0.02;
     kernel_setup.box = {40.0, 0.0};
     kernel_setup.scheme = scheme;
@@ -165,14 +165,14 @@ double largest_energy_excursion(const ContactScheme& scheme, double dt, double d
   ShearScene scene;
   scene.particles = 64;
   scene.volume_fraction = 0.3;
-  scene.law = {1.0, dashpot_for_ratio(1e-9), 2.0};
+  scene.law = ContactLaw::from_ratio(1.0, 1e-9, scene.mass, 2.0);
   scene.shear_rate = 0.0;
   scene.dt = dt;
   scene.scheme = scheme;
   scene.packing_sweeps = 50;
   scene.sample_every = 1;
   scene.seed = 5;
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   std::mt19937_64 rng(3);
   std::normal_distribution<double> speed(0.0, 0.05);
   for (Vec3& v : state.velocity) v = Vec3(speed(rng), speed(rng), speed(rng));

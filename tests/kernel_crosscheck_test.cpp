@@ -82,7 +82,7 @@ struct Prepared {
 Prepared prepare(std::size_t particles, double phi, ContactModel model, int oracle_steps, double coated_r0 = 2.06,
                  std::uint64_t seed = 11, double shear_rate = kShearRate) {
   ShearScene scene = scene_for(particles, phi, model, shear_rate);
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   KernelSetup setup = scene.kernel_setup();
   setup.law.contact_distance = coated_r0;
   std::mt19937_64 rng(seed);

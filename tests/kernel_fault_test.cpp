@@ -77,7 +77,7 @@ class KernelFault : public ::testing::TestWithParam<KernelCase> {};
 
 TEST_P(KernelFault, AnyPositionIsSteppedWithoutCrashingAndTheHarnessReportsAFaultyState) {
   const ShearScene scene = fault_scene(GetParam());
-  const SystemState healthy = initial_shear_state(scene);
+  const SystemState healthy = initial_shear_state(validate(scene));
   for (const Fault& fault : kFaults) {
     SCOPED_TRACE(fault.what);
     SystemState state = healthy;
@@ -101,7 +101,7 @@ TEST_P(KernelFault, AnyPositionIsSteppedWithoutCrashingAndTheHarnessReportsAFaul
     // Through the harness: a faulty state stops the run as unstable, naming
     // the step and a particle (the faulty one, or one its NaN reached through
     // a contact); a state the kernel brought back into the box runs on.
-    ShearRun run(scene, state);
+    ShearRun run(validate(scene), state);
     try {
       run.advance(scene.steps);
       EXPECT_FALSE(faulty) << "the run did not report the fault";

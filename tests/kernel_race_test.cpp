@@ -143,7 +143,7 @@ Prepared sheared_box(std::size_t particles, double phi, double shear_rate, doubl
   scene.seed = 3;
   scene.skin = skin;
   scene.profile_bins = 8;
-  Prepared p{scene.kernel_setup(), initial_shear_state(scene)};
+  Prepared p{scene.kernel_setup(), initial_shear_state(validate(scene))};
   p.setup.law.contact_distance = coated_r0;
   std::mt19937_64 rng(5);
   std::normal_distribution<double> fluctuation(0.0, 0.05);

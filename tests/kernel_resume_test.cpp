@@ -55,7 +55,7 @@ ShearScene resume_scene(const KernelCase& c, ContactScheme scheme) {
 // The packing with velocity fluctuations, so that the list is rebuilt every
 // few tens of steps, at a time far from zero (the offset a fraction of L).
 SystemState start_state(const ShearScene& scene) {
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   std::mt19937_64 rng(11);
   std::normal_distribution<double> fluctuation(0.0, 0.05);
   for (Vec3& v : state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
@@ -149,18 +149,18 @@ TEST_P(KernelResume, AHarnessCheckpointMidRunResumesBitForBit) {
   ShearScene scene = resume_scene(GetParam(), kPlainScheme);
   const SystemState start = start_state(scene);
   scene.steps = start.step + 150;  // the step count of the scene is the last step
-  ShearRun whole(scene, start);
+  ShearRun whole(validate(scene), start);
   whole.advance(scene.steps);
 
   const std::filesystem::path checkpoint =
       std::filesystem::temp_directory_path() /
       ("kernel_resume_test_" + std::to_string(::getpid()) + "_" + case_name({GetParam(), 0}) + ".ckpt");
   {
-    ShearRun first(scene, start);
+    ShearRun first(validate(scene), start);
     first.advance(start.step + 67);
     first.write_checkpoint(checkpoint);
   }  // the first run ends here, as if killed after its checkpoint
-  ShearRun resumed = ShearRun::resume(scene, checkpoint);
+  ShearRun resumed = ShearRun::resume(validate(scene), checkpoint);
   std::filesystem::remove(checkpoint);
   EXPECT_EQ(resumed.step(), start.step + 67);
   resumed.advance(scene.steps);

@@ -91,7 +91,7 @@ KernelRuns run_kernel(const std::string& kernel, std::size_t kernel_index) {
   for (int i = 0; i < kSeedsPerKernel; ++i) {
     // Seeds distinct across kernels: no run shares a start with another.
     const ShearScene scene = long_scene(kernel, 1000 + 100 * kernel_index + static_cast<std::uint64_t>(i));
-    const ShearResult run = run_shear(scene);
+    const ShearResult run = run_shear(validate(scene));
     std::vector<double> series[2];
     for (const StressSample& s : run.samples) {
       if (s.step <= scene.warmup_steps) continue;

@@ -39,7 +39,7 @@ ShearScene small_scene() {
 // The exported deck with its final `run ${steps}` replaced by `replacement`.
 std::filesystem::path exported_deck(const std::string& name, const std::string& replacement) {
   const auto folder = lammps_test::work_folder(name);
-  export_lammps(small_scene(), folder);
+  export_lammps(validate(small_scene()), folder);
   std::string deck = read_text(folder / lammps_deck_name);
   const std::string run = "run             ${steps}\n";
   const auto at = deck.rfind(run);

@@ -35,7 +35,7 @@ ShearScene test_scene(ContactModel model, double ratio) {
   scene.particles = 256;
   scene.volume_fraction = 0.6;
   scene.model = model;
-  scene.law = {1.0, 1.0 / ratio, 2.0};
+  scene.law = ContactLaw::from_ratio(1.0, ratio, scene.mass, 2.0);
   scene.shear_rate = 0.1;
   scene.dt = 0.02;
   scene.steps = 300;
@@ -48,7 +48,7 @@ ShearScene test_scene(ContactModel model, double ratio) {
 // States after steps 0..scene.steps of the oracle.
 std::vector<SystemState> oracle_trajectory(const ShearScene& scene) {
   auto kernel = make_kernel("oracle", scene.kernel_setup());
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   kernel->load(state);
   std::vector<SystemState> states{state};
   for (std::uint64_t n = 0; n < scene.steps; ++n) {
@@ -93,7 +93,7 @@ LammpsRun run_scene(const ShearScene& scene, const std::string& name, const std:
                     const std::string& extra = "") {
   LammpsRun run;
   run.folder = lammps_test::work_folder(name);
-  export_lammps(scene, run.folder);
+  export_lammps(validate(scene), run.folder);
   std::string arguments = fmt::format("-in {} -log log.txt -var pair {} -var dump_every 1 -var sort_every 20 {}",
                                       lammps_deck_name, pair, extra);
   if (ranks == 2) arguments += " -var px 2 -var py 1 -var pz 1";
@@ -375,7 +375,7 @@ TEST(LammpsShear, ADeckStartingAtTiltZeroLagsTheImagesByOneStep) {
   const ShearScene scene = test_scene(ContactModel::series, 0.3);
   const auto states = oracle_trajectory(scene);
   const auto folder = lammps_test::work_folder("series_tilt_zero");
-  export_lammps(scene, folder);
+  export_lammps(validate(scene), folder);
   {
     std::ifstream in(folder / lammps_data_name);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -69,7 +69,7 @@ ShearScene long_scene(ContactModel model, double ratio, std::uint64_t seed) {
   scene.particles = 500;
   scene.volume_fraction = 0.5;
   scene.model = model;
-  scene.law = {1.0, 1.0 / ratio, 2.0};
+  scene.law = ContactLaw::from_ratio(1.0, ratio, scene.mass, 2.0);
   scene.shear_rate = 0.1;
   scene.dt = 0.02;
   scene.steps = 10000;
@@ -101,7 +101,7 @@ Runs suite_runs(ContactModel model, double ratio, std::uint64_t first_seed, int 
   Runs runs;
   for (int i = 0; i < seeds; ++i) {
     const ShearScene scene = long_scene(model, ratio, first_seed + static_cast<std::uint64_t>(i));
-    const ShearResult result = run_shear(scene);
+    const ShearResult result = run_shear(validate(scene));
     std::vector<Mat3> sigma;
     for (const StressSample& s : result.samples) {
       if (s.step > scene.warmup_steps) sigma.push_back(s.collisional + s.streaming);
@@ -115,7 +115,7 @@ Runs suite_runs(ContactModel model, double ratio, std::uint64_t first_seed, int 
 std::vector<lammps_test::StressRow> lammps_run(const ShearScene& scene, const std::string& pair,
                                                const std::string& name) {
   const auto folder = lammps_test::work_folder(name);
-  export_lammps(scene, folder);
+  export_lammps(validate(scene), folder);
   const int status = lammps_test::run_driver(folder, fmt::format("-in scene.in -log log.txt -var pair {}", pair));
   EXPECT_EQ(status, 0) << lammps_test::tail(folder / "screen.txt");
   if (status != 0) return {};
@@ -171,7 +171,7 @@ void compare_stresses(ContactModel model, ContactModel other_model, double ratio
     ShearScene early = scene;
     early.steps = 300;
     early.warmup_steps = 0;
-    const ShearResult suite = run_shear(early);
+    const ShearResult suite = run_shear(validate(early));
     double scale = 0.0, early_difference = 0.0;
     for (std::size_t k = 0; k < suite.samples.size(); ++k) {
       const StressSample& s = suite.samples[k];

@@ -95,7 +95,7 @@ TEST(Packing, InitialShearStateHasAffineVelocitiesAndNoContacts) {
   scene.volume_fraction = 0.5;
   scene.shear_rate = 0.05;
   scene.packing_sweeps = 50;
-  const SystemState state = initial_shear_state(scene);
+  const SystemState state = initial_shear_state(validate(scene));
   EXPECT_TRUE(state.contacts.empty());
   EXPECT_EQ(state.step, 0u);
   for (std::size_t i = 0; i < state.size(); ++i) {

@@ -112,6 +112,32 @@ TEST(ContactLaw, ParallelForceIsSpringPlusDashpot) {
   EXPECT_NEAR(update(123.0, 0.01, 0.2, false), 2.0 * 0.2 + 0.5 * 0.01 / 0.1, 1e-15);
 }
 
+// T_n/T_r = sqrt(m/K) / (R/K) = sqrt(m K)/R (reference/PHYSICS.md section 2),
+// in both directions, for dimensional m and K as well as the command line's 1.
+TEST(ContactLaw, FromRatioAndRatioRoundTripAndMatchTheTimeScales) {
+  for (const double mass : {1.0, 0.25, 7.5}) {
+    for (const double stiffness : {1.0, 3.0, 1e4}) {
+      for (const double ratio : {0.3, 0.542359960742, 1e-6, 2.5}) {
+        const ContactLaw law = ContactLaw::from_ratio(stiffness, ratio, mass, 2.5);
+        EXPECT_EQ(law.stiffness, stiffness);
+        EXPECT_EQ(law.contact_distance, 2.5);
+        EXPECT_DOUBLE_EQ(law.ratio(mass), ratio);
+        // The definition itself: T_n = sqrt(m/K) over T_r = R/K.
+        EXPECT_NEAR(std::sqrt(mass / stiffness) / law.relaxation_time(), ratio, 1e-14 * ratio);
+        // And back from a dashpot.
+        const ContactLaw given{stiffness, law.dashpot, 2.0};
+        EXPECT_DOUBLE_EQ(ContactLaw::from_ratio(stiffness, given.ratio(mass), mass, 2.0).dashpot, law.dashpot);
+      }
+    }
+  }
+  // The command line's a = m = K = 1: R = 1/ratio exactly.
+  EXPECT_EQ(ContactLaw::from_ratio(1.0, 0.3, 1.0, 2.0).dashpot, 1.0 / 0.3);
+  // ratio 0 is the elastic limit, an infinite dashpot, and back.
+  const ContactLaw elastic = ContactLaw::from_ratio(2.0, 0.0, 3.0, 2.0);
+  EXPECT_TRUE(std::isinf(elastic.dashpot));
+  EXPECT_EQ(elastic.ratio(3.0), 0.0);
+}
+
 TEST(ListStaleness, AffineMotionAloneDoesNotTriggerARebuildButShearStrainDoes) {
   EXPECT_FALSE(neighbour_list_may_be_stale(0.0, 1.0, 0.01, 2.0, 0.3));  // strain 0.01: 0.02 < 0.3
   EXPECT_TRUE(neighbour_list_may_be_stale(0.0, 20.0, 0.01, 2.0, 0.3));  // strain 0.2: 0.4 >= 0.3

@@ -44,18 +44,30 @@ std::string refusal(const std::string& text) {
   return "accepted";
 }
 
+// A study is a scene file, so its contact.scheme is every point's scheme.
+TEST(RheologyStudy, EveryPointRunsTheScenesContactScheme) {
+  std::string text = study_text(kGrid);
+  const std::string restitution = "restitution = 0.8\n";
+  text.replace(text.find(restitution), restitution.size(), restitution + "scheme = \"exp-event\"\n");
+  const RheologyStudy study = parse_rheology_study(text, "tiny.toml");
+  ASSERT_FALSE(study.points.empty());
+  for (const RheologyPoint& p : study.points) EXPECT_EQ(p.scene->scheme, parse_contact_scheme("exp-event")) << p.id;
+  // Without the key, the plain scheme.
+  EXPECT_EQ(parse_rheology_study(study_text(kGrid), "tiny.toml").points.front().scene->scheme, kPlainScheme);
+}
+
 TEST(RheologyStudy, TheGridIsTheProductOfItsAxesWithStepsFromTheStrainBudget) {
   const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
   ASSERT_EQ(study.points.size(), 2u * 2u * 2u * 3u);
   const RheologyPoint& p = study.points.front();
   EXPECT_EQ(p.id, "phi0.3-e0.8-g0.02-s1");
-  EXPECT_EQ(p.scene.steps, 1000u);       // 0.4 / (0.02 x 0.02)
-  EXPECT_EQ(p.scene.sample_every, 25u);  // 0.01 / 4e-4
+  EXPECT_EQ(p.scene->steps, 1000u);       // 0.4 / (0.02 x 0.02)
+  EXPECT_EQ(p.scene->sample_every, 25u);  // 0.01 / 4e-4
   EXPECT_EQ(p.window_steps, 250u);
   EXPECT_EQ(p.snapshot_every, 62u);
-  EXPECT_EQ(p.scene.warmup_steps, 0u);
+  EXPECT_EQ(p.scene->warmup_steps, 0u);
   // e = 0.8 through the analytic curve: T_n/T_r = sqrt(m K)/R.
-  EXPECT_NEAR(1.0 / p.scene.law.dashpot, reference::series_ratio_for_restitution(0.8), 1e-15);
+  EXPECT_NEAR(1.0 / p.scene->law.dashpot, reference::series_ratio_for_restitution(0.8), 1e-15);
   EXPECT_EQ(study.points.back().id, "phi0.4-e0.6-g0.05-s3");
 }
 
@@ -116,10 +128,10 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
   });
   ASSERT_FALSE(first.finished);
   EXPECT_FALSE(rheology_point_done(base / "parts"));
-  EXPECT_LT(first.steps_taken, point.scene.steps);
+  EXPECT_LT(first.steps_taken, point.scene->steps);
   const PointRunInfo second = run_rheology_point(point, base / "parts");
   ASSERT_TRUE(second.finished);
-  EXPECT_EQ(first.steps_taken + second.steps_taken, point.scene.steps);
+  EXPECT_EQ(first.steps_taken + second.steps_taken, point.scene->steps);
   for (const char* name : {"series.csv", "profiles.csv", "order.csv"}) {
     EXPECT_EQ(file_text(base / "whole" / name), file_text(base / "parts" / name)) << name;
   }

@@ -65,9 +65,11 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text.replace(at, from.size(), to);
 }
 
+// Refused by the parser or, for a shear scene, by its one validation.
 void expect_rejected(const std::string& text, const std::string& expected) {
   try {
-    (void)parse_scene(text, "bad.toml");
+    const Scene scene = parse_scene(text, "bad.toml");
+    if (scene.kind == SceneKind::shear) (void)checked_shear_scene(scene);
     ADD_FAILURE() << "accepted; expected an error containing: " << expected;
   } catch (const std::invalid_argument& error) {
     const std::string message = error.what();
@@ -98,15 +100,17 @@ TEST(SceneFile, RejectsWrongTypes) {
 
 TEST(SceneFile, RejectsValuesOutOfRangeNamingKeyValueAndRange) {
   expect_rejected(replaced(kGood, "volume_fraction = 0.5", "volume_fraction = 0.8"),
-                  "particles.volume_fraction = 0.8 is out of range: it must be in (0, 0.74048]");
-  expect_rejected(replaced(kGood, "volume_fraction = 0.5", "volume_fraction = 0"), "particles.volume_fraction = 0");
+                  "volume fraction phi = 0.8 is out of range: it must be in (0, 0.74048]");
+  expect_rejected(replaced(kGood, "volume_fraction = 0.5", "volume_fraction = 0"), "volume fraction phi = 0 is");
   expect_rejected(replaced(kGood, "stiffness = 1.0", "stiffness = -2"), "contact.stiffness = -2 is out of range");
   expect_rejected(replaced(kGood, "ratio = 0.3", "ratio = -1"), "contact.ratio = -1 is out of range");
   expect_rejected(replaced(kGood, "ratio = 0.3", "restitution = 1.5"), "contact.restitution = 1.5 is out of range");
   expect_rejected(replaced(kGood, "ratio = 0.3", "dashpot = 0"), "contact.dashpot = 0 is out of range");
-  expect_rejected(replaced(kGood, "dt = 0.02", "dt = 0"), "time.dt = 0 is out of range");
+  expect_rejected(replaced(kGood, "dt = 0.02", "dt = 0"),
+                  "time step dt = 0 is out of range: it must be a finite number > 0");
   expect_rejected(replaced(kGood, "steps = 100", "steps = 0"), "time.steps = 0 is out of range");
-  expect_rejected(replaced(kGood, "steps = 100", "steps = 100\nwarmup_steps = 100"), "time.warmup_steps = 100");
+  expect_rejected(replaced(kGood, "steps = 100", "steps = 100\nwarmup_steps = 100"),
+                  "warm-up steps = 100 is out of range: it must be below steps = 100");
   expect_rejected(replaced(kGood, "kind = \"shear\"", "kind = \"stir\""), "kind = \"stir\" is not allowed");
   expect_rejected(replaced(kGood, "count = 108", "count = 4"), "N = 4 is too small for the box");
   expect_rejected(replaced(kGood, "[particles]", "[particles]\nmass = 0"), "particles.mass = 0 is out of range");
@@ -151,6 +155,31 @@ TEST(Planner, PicksTheFastestMeasuredKernelAtTheNearestPoint) {
   ASSERT_TRUE(forced.seconds_per_step.has_value());
   EXPECT_NEAR(*forced.seconds_per_step, 108 / 8e6, 1e-15);
   EXPECT_THROW((void)make_plan(scene, rows, {std::string("no-such-kernel"), std::nullopt, 2}), std::invalid_argument);
+}
+
+// contact.scheme names one of the six contact schemes; a bad name is refused
+// at its line and column with the list; the parallel model takes only the
+// plain one (refused by the scene's validation, which names both).
+TEST(SceneFile, SchemeKeyChoosesTheContactSchemeByName) {
+  EXPECT_EQ(parse_scene(kGood, "good.toml").shear.scheme, kPlainScheme);
+  for (const NamedScheme& named : kContactSchemes) {
+    const std::string text =
+        replaced(kGood, "ratio = 0.3", "ratio = 0.3\nscheme = \"" + std::string(named.name) + "\"");
+    const Scene scene = parse_scene(text, "s.toml");
+    EXPECT_EQ(scene.shear.scheme, named.scheme) << named.name;
+    EXPECT_EQ(checked_shear_scene(scene)->scheme, named.scheme) << named.name;
+  }
+  // Line 10, column 10: the value of `scheme = "rk4"` (kGood starts with a newline).
+  expect_rejected(
+      replaced(kGood, "ratio = 0.3", "ratio = 0.3\nscheme = \"rk4\""),
+      "bad.toml:10:10: contact.scheme = \"rk4\" is not allowed: it must be one of " + contact_scheme_names());
+  expect_rejected(replaced(kGood, "ratio = 0.3", "ratio = 0.3\nscheme = 2"), "contact.scheme = 2 has the wrong type");
+  expect_rejected(replaced(kGood, "ratio = 0.3", "ratio = 0.3\nmodel = \"parallel\"\nscheme = \"exp-event\""),
+                  "scheme = 'exp-event' applies to the series model only");
+  const char* collision =
+      "name = \"c\"\nkind = \"collision\"\n[contact]\nstiffness = 1.0\nratio = 0.3\nscheme = \"euler-step\"\n"
+      "[time]\ndt = 0.02\n";
+  EXPECT_EQ(parse_scene(collision, "c.toml").collision.scheme, parse_contact_scheme("euler-step"));
 }
 
 TEST(SceneFile, PrecisionIsDoubleByDefaultAndOneOfDoubleFloatAuto) {
@@ -282,12 +311,20 @@ TEST(Planner, ShearOnlyWhenShearedAndRefusesAnUnstableStep) {
   EXPECT_TRUE(sheared.lees_edwards);
   const Plan still = make_plan(parse_scene(replaced(kGood, "shear_rate = 0.01", "shear_rate = 0"), "b.toml"), {}, {});
   EXPECT_FALSE(still.lees_edwards);
+  // Above 1/sqrt(2) T_n, the bound for 12 contacts (suite/stability.hpp): the
+  // plan reports the bound, the scene's one validation refuses the step.
+  const Scene unstable = parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.72"), "c.toml");
+  const Plan unstable_plan = make_plan(unstable, {}, {});
+  EXPECT_GT(unstable_plan.dt, unstable_plan.stability_limit);
   try {
-    // Above 1/sqrt(2) T_n, the bound for 12 contacts (suite/stability.hpp).
-    (void)make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.72"), "c.toml"), {}, {});
-    FAIL() << "dt = 0.72 T_n was planned";
+    (void)checked_shear_scene(unstable);
+    FAIL() << "dt = 0.72 T_n was accepted";
   } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("stability limit"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what())
+                  .find("c.toml: time step dt = 0.72 T_n is out of range: it must be below the "
+                        "stability limit"),
+              std::string::npos)
+        << error.what();
   }
   const Plan coarse = make_plan(parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.2"), "d.toml"), {}, {});
   EXPECT_FALSE(coarse.warnings.empty());

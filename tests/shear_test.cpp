@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/lammps_export.hpp>
+#include <shearbench/suite/rheology_study.hpp>
+#include <shearbench/suite/shear_accuracy.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
 namespace shearbench {
@@ -32,7 +35,7 @@ TEST(ShearBox, MomentumIsConservedToRoundOffAcrossContactsAndBoundaryCrossings) 
   const ShearScene scene = small_scene(0.5, 0.05);
   const KernelSetup setup = scene.kernel_setup();
   auto kernel = make_kernel("oracle", setup);
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   // Random velocity fluctuations so that particles cross the boundary early.
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> fluctuation(-0.3, 0.3);
@@ -77,7 +80,7 @@ TEST(ShearBox, MeanVelocityProfileStaysLinearAcrossTheLeesEdwardsBoundary) {
   scene.steps = 6000;
   scene.warmup_steps = 1000;
   scene.profile_bins = 8;
-  const ShearResult result = run_shear(scene);
+  const ShearResult result = run_shear(validate(scene));
   const double side = result.side;
   const double image_velocity = scene.shear_rate * side;
   ASSERT_EQ(result.velocity_profile.size(), 8u);
@@ -105,8 +108,8 @@ TEST(ShearBox, NeighbourListWithSkinGivesTheSameTrajectoryAsRebuildingEveryStep)
   scene.sample_every = 1;
   ShearScene every_step = scene;
   every_step.skin = 0.0;
-  const ShearResult with_skin = run_shear(scene);
-  const ShearResult rebuilt = run_shear(every_step);
+  const ShearResult with_skin = run_shear(validate(scene));
+  const ShearResult rebuilt = run_shear(validate(every_step));
   EXPECT_EQ(rebuilt.counters.rebuilds, scene.steps + 1);
   EXPECT_LT(with_skin.counters.rebuilds, scene.steps / 10);
   EXPECT_GT(with_skin.counters.rebuilds, 1u);
@@ -122,7 +125,7 @@ TEST(ShearBox, DenseShearGivesAPressureAndAPositiveShearStress) {
   ShearScene scene = small_scene(0.55, 0.02);
   scene.steps = 4000;
   scene.warmup_steps = 1000;
-  const ShearResult result = run_shear(scene);
+  const ShearResult result = run_shear(validate(scene));
   const Mat3 total = result.mean_total();
   EXPECT_GT(total(0, 2), 0.0);  // tension-positive sigma_xz > 0 for w = gamma z e_x
   // The mean normal stress is a pressure; single normal components need not be
@@ -136,13 +139,62 @@ TEST(ShearBox, DenseShearGivesAPressureAndAPositiveShearStress) {
 TEST(ShearBox, SameSceneAndSeedGiveBitwiseTheSameResult) {
   ShearScene scene = small_scene(0.5, 0.02);
   scene.steps = 500;
-  const ShearResult a = run_shear(scene);
-  const ShearResult b = run_shear(scene);
+  const ShearResult a = run_shear(validate(scene));
+  const ShearResult b = run_shear(validate(scene));
   EXPECT_EQ(a.mean_collisional, b.mean_collisional);
   EXPECT_EQ(a.mean_streaming, b.mean_streaming);
   scene.seed = 4;
-  const ShearResult c = run_shear(scene);
+  const ShearResult c = run_shear(validate(scene));
   EXPECT_NE(a.mean_streaming, c.mean_streaming);
+}
+
+// Values are checked once, at the boundary: the harness's entry points take a
+// CheckedShearScene, which only validate() makes, so none of them can be handed
+// an unchecked scene and none needs to check one again. A compile-time proof:
+// with a plain ShearScene these calls do not compile.
+template <class Scene>
+constexpr bool packs = requires(const Scene& s) {
+  initial_shear_state(s);
+};
+template <class Scene>
+constexpr bool runs = requires(const Scene& s) {
+  run_shear(s);
+};
+template <class Scene>
+constexpr bool resumes = requires(const Scene& s) {
+  ShearRun::resume(s, std::filesystem::path());
+};
+template <class Scene>
+constexpr bool exports = requires(const Scene& s) {
+  export_lammps(s, std::filesystem::path());
+};
+static_assert(!std::is_default_constructible_v<CheckedShearScene>);
+static_assert(!std::is_constructible_v<CheckedShearScene, ShearScene>);
+static_assert(!std::is_convertible_v<ShearScene, CheckedShearScene>);
+static_assert(!packs<ShearScene> && packs<CheckedShearScene>);
+static_assert(!runs<ShearScene> && runs<CheckedShearScene>);
+static_assert(!resumes<ShearScene> && resumes<CheckedShearScene>);
+static_assert(!exports<ShearScene> && exports<CheckedShearScene>);
+static_assert(!std::is_constructible_v<ShearRun, const ShearScene&, const SystemState&>);
+static_assert(std::is_constructible_v<ShearRun, const CheckedShearScene&, const SystemState&>);
+// A study's points carry their checked scene (validated once, when the study is read).
+static_assert(std::is_same_v<decltype(RheologyPoint::scene), CheckedShearScene>);
+
+TEST(CheckedScene, IsTheValidatedSceneUnchangedAndSerialKeepsItValid) {
+  ShearScene scene = small_scene(0.5, 0.02);
+  scene.kernel = "soa";
+  scene.threads = 2;
+  const CheckedShearScene checked = validate(scene);
+  EXPECT_EQ(checked->particles, scene.particles);
+  EXPECT_EQ(checked->volume_fraction, scene.volume_fraction);
+  EXPECT_EQ(checked->dt, scene.dt);
+  EXPECT_EQ(checked->law.dashpot, scene.law.dashpot);
+  EXPECT_EQ(checked->seed, scene.seed);
+  EXPECT_EQ(checked->threads, 2);
+  const CheckedShearScene one = checked.serial();
+  EXPECT_EQ(one->threads, 1);
+  EXPECT_EQ(one->kernel, "soa");
+  EXPECT_NO_THROW((void)validate(one.get()));
 }
 
 TEST(ShearBox, RejectsABoxTooSmallForTheMinimumImage) {
@@ -166,16 +218,16 @@ TEST(ShearCheckpoint, AnInterruptedAndResumedRunEqualsTheStraightRunBitForBit) {
   ShearScene scene = small_scene(0.5, 0.05);
   scene.steps = 1200;
   scene.warmup_steps = 200;
-  const SystemState initial = initial_shear_state(scene);
-  const ShearResult straight = run_shear(scene, initial);
+  const SystemState initial = initial_shear_state(validate(scene));
+  const ShearResult straight = run_shear(validate(scene), initial);
 
   const auto path = std::filesystem::temp_directory_path() / "shearbench-checkpoint-test.bin";
   {
-    ShearRun first(scene, initial);
+    ShearRun first(validate(scene), initial);
     first.advance(517);  // mid-run, between samples, with contacts in progress
     first.write_checkpoint(path);
   }
-  ShearRun resumed = ShearRun::resume(scene, path);
+  ShearRun resumed = ShearRun::resume(validate(scene), path);
   EXPECT_EQ(resumed.step(), 517u);
   resumed.advance(scene.steps);
   const ShearResult result = resumed.result();
@@ -193,19 +245,19 @@ TEST(ShearCheckpoint, RefusesAnotherSceneAndACorruptFile) {
   ShearScene scene = small_scene(0.5, 0.05);
   scene.steps = 100;
   const auto path = std::filesystem::temp_directory_path() / "shearbench-checkpoint-refuse.bin";
-  ShearRun run(scene, initial_shear_state(scene));
+  ShearRun run(validate(scene), initial_shear_state(validate(scene)));
   run.advance(50);
   run.write_checkpoint(path);
   ShearScene other = scene;
   other.shear_rate = 0.06;
-  EXPECT_THROW((void)ShearRun::resume(other, path), std::invalid_argument);
+  EXPECT_THROW((void)ShearRun::resume(validate(other), path), std::invalid_argument);
   // More steps and another kernel are allowed: the run is extended.
   ShearScene longer = scene;
   longer.steps = 200;
-  EXPECT_NO_THROW((void)ShearRun::resume(longer, path));
+  EXPECT_NO_THROW((void)ShearRun::resume(validate(longer), path));
   std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
   try {
-    (void)ShearRun::resume(scene, path);
+    (void)ShearRun::resume(validate(scene), path);
     FAIL() << "a truncated checkpoint was accepted";
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("truncated"), std::string::npos) << error.what();

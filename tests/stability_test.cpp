@@ -83,7 +83,7 @@ TEST(StabilityLimit, TheHarnessRefusesAStepAboveItNamingValueAndBoundUnlessTheCh
     EXPECT_NE(message.find("12 contacts per particle"), std::string::npos) << message;
     EXPECT_NE(message.find("--no-stability-check"), std::string::npos) << message;
   }
-  EXPECT_THROW(ShearRun(scene, initial_shear_state(dense_scene())), std::invalid_argument);
+  EXPECT_THROW(ShearRun(validate(scene), initial_shear_state(validate(dense_scene()))), std::invalid_argument);
   scene.stability_check = false;
   EXPECT_NO_THROW(validate(scene));
 }
@@ -160,7 +160,7 @@ struct Growth {
 Growth kinetic_growth(const ShearScene& scene, int steps) {
   const SystemState initial = perturbed_lattice(scene);
   EXPECT_EQ(initial.contacts.size(), 6u * initial.size());  // 12 per particle
-  ShearRun run(scene, initial);
+  ShearRun run(validate(scene), initial);
   const double start = kinetic_energy(initial);
   Growth growth;
   for (int step = 1; step <= steps; ++step) {
@@ -283,7 +283,7 @@ TEST(Guard, BlowUpStopsTheRunNamingStepAndParticleAndKeepsTheLastGoodCheckpoint)
   const std::filesystem::path checkpoint =
       std::filesystem::temp_directory_path() / ("shearbench_guard_" + std::to_string(::getpid()) + ".ckpt");
   std::filesystem::remove(checkpoint);
-  ShearRun run(scene, initial_shear_state(scene));
+  ShearRun run(validate(scene), initial_shear_state(validate(scene)));
   std::uint64_t last_good = 0;
   bool stopped = false;
   try {
@@ -318,7 +318,7 @@ TEST(Guard, BlowUpStopsTheRunNamingStepAndParticleAndKeepsTheLastGoodCheckpoint)
   EXPECT_THROW(run.advance(scene.steps), std::logic_error);
   // The file is the last good checkpoint: it loads, at the step before the
   // failure, with a finite state inside the box.
-  const ShearRun resumed = ShearRun::resume(scene, checkpoint);
+  const ShearRun resumed = ShearRun::resume(validate(scene), checkpoint);
   EXPECT_EQ(resumed.step(), last_good);
   EXPECT_EQ(find_state_fault(resumed.state(), scene.particles, scene.box_side()), "");
   std::filesystem::remove(checkpoint);
@@ -326,7 +326,7 @@ TEST(Guard, BlowUpStopsTheRunNamingStepAndParticleAndKeepsTheLastGoodCheckpoint)
   // Without checkpoints and with sampling off, the periodic full check alone
   // stops the same run, within its 100 steps of the failure above.
   scene.sample_every = 0;
-  ShearRun unchecked(scene, initial_shear_state(scene));
+  ShearRun unchecked(validate(scene), initial_shear_state(validate(scene)));
   try {
     unchecked.advance(scene.steps);
     ADD_FAILURE() << "the blow-up went undetected";
@@ -371,8 +371,8 @@ TEST_P(Extremes, NoNanNoLostParticleNoneOutsideTheBox) {
   scene.sample_every = 10;
   scene.packing_sweeps = 200;
   scene.kernel = e.kernel;
-  const SystemState initial = initial_shear_state(scene);
-  ShearRun run(scene, initial);
+  const SystemState initial = initial_shear_state(validate(scene));
+  ShearRun run(validate(scene), initial);
   std::size_t checks = 0;
   std::string first_fault;
   double largest_force = 0.0;

@@ -40,7 +40,7 @@ ShearScene bench_scene(std::size_t particles, double phi, const std::string& ker
   ShearScene scene;
   scene.particles = particles;
   scene.volume_fraction = phi;
-  scene.law = {1.0, dashpot_for_ratio(kRatio), 2.0};
+  scene.law = ContactLaw::from_ratio(1.0, kRatio, scene.mass, 2.0);
   scene.shear_rate = kShearRate;
   scene.dt = kDt;
   scene.steps = kPreshearSteps;
@@ -68,7 +68,8 @@ const SystemState& presheared_state(std::size_t particles, double phi) {
   const auto key = std::make_pair(particles, phi);
   if (auto found = cache.find(key); found != cache.end()) return found->second;
   const std::string kernel = preparing_kernel();
-  const ShearScene scene = bench_scene(particles, phi, kernel, std::min(2, find_kernel(kernel).max_threads));
+  const CheckedShearScene scene =
+      validate(bench_scene(particles, phi, kernel, std::min(2, find_kernel(kernel).max_threads)));
   ShearRun run(scene, initial_shear_state(scene));
   run.advance(kPreshearSteps);
   return cache.emplace(key, run.state()).first->second;
@@ -180,7 +181,7 @@ void run_feature(benchmark::State& state, const FeatureCase& c) {
       }
     }
   } else {
-    ShearRun run(scene, start);
+    ShearRun run(validate(scene), start);
     for (auto _ : state) run.advance(run.step() + 1);
   }
   state.counters["particle_steps_per_s"] = benchmark::Counter(

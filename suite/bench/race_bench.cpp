@@ -45,7 +45,7 @@ ShearScene bench_scene(std::size_t particles, double phi) {
   ShearScene scene;
   scene.particles = particles;
   scene.volume_fraction = phi;
-  scene.law = {1.0, dashpot_for_ratio(0.3), 2.0};
+  scene.law = ContactLaw::from_ratio(1.0, 0.3, scene.mass, 2.0);
   scene.shear_rate = 1e-2;
   scene.dt = 0.02;
   scene.steps = 1000;
@@ -58,10 +58,10 @@ ShearScene bench_scene(std::size_t particles, double phi) {
 }
 
 ContactScene contact_scene(std::size_t particles, double phi) {
-  const ShearScene scene = bench_scene(particles, phi);
+  const CheckedShearScene scene = validate(bench_scene(particles, phi));
   ShearRun run(scene, initial_shear_state(scene));
-  run.advance(scene.steps);
-  const KernelSetup setup = scene.kernel_setup();
+  run.advance(scene->steps);
+  const KernelSetup setup = scene->kernel_setup();
   return race_variants::from_state(run.state(), setup.box, setup.law, setup.dt,
                                    setup.law.contact_distance + setup.skin);
 }

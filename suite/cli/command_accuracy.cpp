@@ -22,6 +22,7 @@
 #include <shearbench/suite/validate.hpp>
 
 #include "commands.hpp"
+#include "scene_options.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -69,7 +70,7 @@ void write_shear_accuracy(const ShearAccuracyStudy& study, const std::filesystem
        "differences relative to the reference row"},
       {"n", study.scene.particles},
       {"phi", study.scene.volume_fraction},
-      {"ratio", study.scene.law.stiffness / study.scene.law.dashpot},
+      {"ratio", study.scene.law.ratio(study.scene.mass)},
       {"shear_rate", study.scene.shear_rate},
       {"strain", study.strain},
       {"warmup_strain", study.warmup_strain},
@@ -108,7 +109,7 @@ void add_accuracy_command(CLI::App& app) {
     double goal_ratio = 0.5;  // the goal's range is T_n/T_r in [0, goal_ratio]
     bool shear = false;
     ShearAccuracyStudy shear_study;
-    double shear_ratio = 0.3;
+    ShearSceneOptions shear_box;  // the study's scene, but for what the study sets per run
   };
   auto options = std::make_shared<Options>();
   auto* command = app.add_subcommand(
@@ -123,15 +124,13 @@ void add_accuracy_command(CLI::App& app) {
   command->add_flag("--shear", options->shear,
                     "Instead: the sheared box's mean stresses for each scheme and step against a reference run "
                     "(accuracy_shear.csv)");
-  ShearScene& scene = options->shear_study.scene;
+  ShearScene& scene = options->shear_box.scene;
+  scene = options->shear_study.scene;
   scene.particles = 864;
   scene.volume_fraction = 0.5;
   scene.shear_rate = 0.02;
   scene.kernel = "soa";
-  command->add_option("--n", scene.particles, "--shear: number of particles")->capture_default_str();
-  command->add_option("--phi", scene.volume_fraction, "--shear: volume fraction")->capture_default_str();
-  command->add_option("--ratio", options->shear_ratio, "--shear: T_n/T_r")->capture_default_str();
-  command->add_option("--shear-rate", scene.shear_rate, "--shear: shear rate gamma T_n")->capture_default_str();
+  add_shear_scene_options(*command, options->shear_box, kBoxOptions | kShearRateOption, "--shear: ");
   command->add_option("--strain", options->shear_study.strain, "--shear: strain of each run")->capture_default_str();
   command->add_option("--kernel", scene.kernel, "--shear: contact kernel")->capture_default_str();
   command->add_option("--threads", scene.threads, "--shear: OpenMP threads")->capture_default_str();
@@ -141,8 +140,7 @@ void add_accuracy_command(CLI::App& app) {
     require_output_path("--out", options->out);
     if (options->shear) {
       ShearAccuracyStudy study = options->shear_study;
-      require_range("ratio T_n/T_r", options->shear_ratio, 0.0, 1e6);
-      study.scene.law.dashpot = dashpot_for_ratio(options->shear_ratio);
+      study.scene = options->shear_box.with_law();
       require_range("strain", study.strain, study.warmup_strain, 1e6, /*lower_open=*/true);
       write_shear_accuracy(study, options->out);  // the folder is made when the table is written
       return;

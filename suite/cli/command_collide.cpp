@@ -11,8 +11,7 @@
 
 #include "commands.hpp"
 #include "json_output.hpp"
-#include "model_option.hpp"
-#include "scheme_option.hpp"
+#include "scene_options.hpp"
 
 namespace shearbench::cli {
 

@@ -15,12 +15,11 @@
 #include <fmt/format.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/shear_run.hpp>
 #include <shearbench/suite/validate.hpp>
 
 #include "commands.hpp"
-#include "model_option.hpp"
+#include "scene_options.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -63,12 +62,11 @@ Difference compare(const SystemState& reference, const SystemState& other, doubl
 
 void add_crosscheck_command(CLI::App& app) {
   struct Options {
-    ShearScene scene;
-    double ratio = 0.3;
+    ShearSceneOptions box;
     std::uint64_t prepare_steps = 300;
   };
   auto options = std::make_shared<Options>();
-  ShearScene& scene = options->scene;
+  ShearScene& scene = options->box.scene;
   scene.particles = 1000;
   scene.volume_fraction = 0.5;
   scene.shear_rate = 0.05;
@@ -77,27 +75,22 @@ void add_crosscheck_command(CLI::App& app) {
   auto* command = app.add_subcommand("crosscheck",
                                      "Run every kernel on one scene and print its differences from "
                                      "the oracle; exit status 1 if any exceeds its tolerance");
-  command->add_option("--n", scene.particles, "Number of particles N")->capture_default_str();
-  command->add_option("--phi", scene.volume_fraction, "Volume fraction")->capture_default_str();
-  command->add_option("--ratio", options->ratio, "T_n/T_r")->capture_default_str();
-  add_model_option(*command, scene.model);
-  command->add_option("--shear-rate", scene.shear_rate, "Shear rate gamma T_n")->capture_default_str();
-  command->add_option("--dt", scene.dt, "Time step dt/T_n")->capture_default_str();
+  add_shear_scene_options(*command, options->box,
+                          kBoxOptions | kModelOption | kShearRateOption | kTimeStepOption | kPackingOptions);
   command->add_option("--steps", scene.steps, "Steps compared (the tolerance grows in proportion)")
+      ->check(integer_in("steps", 1))
       ->capture_default_str();
   command->add_option("--prepare", options->prepare_steps, "Oracle steps that build contacts first")
+      ->check(integer_in("preparation steps", 0))
       ->capture_default_str();
-  command->add_option("--seed", scene.seed, "Seed of the packing")->capture_default_str();
   command->callback([options] {
-    ShearScene s = options->scene;
-    require_range("ratio T_n/T_r", options->ratio, 0.0, 1e12);
-    s.law.dashpot = dashpot_for_ratio(options->ratio);
+    ShearScene s = options->box.with_law();
     s.kernel = "oracle";
     s.threads = 1;
     s.sample_every = 0;
     s.steps = options->prepare_steps + 1;
-    validate(s);
-    ShearRun preparation(s, initial_shear_state(s));
+    const CheckedShearScene checked = validate(s);
+    ShearRun preparation(checked, initial_shear_state(checked));
     preparation.advance(options->prepare_steps);
     const SystemState start = preparation.state();
     const KernelSetup setup = s.kernel_setup();
@@ -106,7 +99,7 @@ void add_crosscheck_command(CLI::App& app) {
       k.threads = threads;
       auto instance = make_kernel(kernel, k);
       instance->load(start);
-      for (std::uint64_t step = 0; step < options->scene.steps; ++step) instance->step(false);
+      for (std::uint64_t step = 0; step < options->box.scene.steps; ++step) instance->step(false);
       SystemState out;
       instance->save(out);
       return out;
@@ -115,8 +108,8 @@ void add_crosscheck_command(CLI::App& app) {
     fmt::print(
         "crosscheck: N = {}, phi = {}, {} model, T_n/T_r = {}, gamma T_n = {}, dt = {}; {} contacts after {} "
         "oracle steps, {} step(s) compared\n",
-        s.particles, s.volume_fraction, to_string(s.model), options->ratio, s.shear_rate, s.dt, start.contacts.size(),
-        options->prepare_steps, options->scene.steps);
+        s.particles, s.volume_fraction, to_string(s.model), options->box.ratio, s.shear_rate, s.dt,
+        start.contacts.size(), options->prepare_steps, options->box.scene.steps);
     fmt::print("{:<16} {:>7} {:>11} {:>11} {:>11} {:>9} {:>10}  {}\n", "kernel", "threads", "position", "velocity",
                "force", "unmatched", "tolerance", "verdict");
     bool all_pass = true;
@@ -125,7 +118,7 @@ void add_crosscheck_command(CLI::App& app) {
       for (int threads = 1; threads <= std::min(info.max_threads, 2); ++threads) {
         const Difference d = compare(reference, run(std::string(info.name), threads), setup.box.side);
         // The tolerance is for one step; allow it to grow with the steps compared.
-        const double tolerance = info.crosscheck_tolerance * static_cast<double>(options->scene.steps);
+        const double tolerance = info.crosscheck_tolerance * static_cast<double>(options->box.scene.steps);
         const bool pass = d.largest() <= tolerance && d.unmatched_contacts == 0;
         all_pass = all_pass && pass;
         fmt::print("{:<16} {:>7} {:>11.3e} {:>11.3e} {:>11.3e} {:>9} {:>10.1e}  {}\n", info.name, threads, d.position,

@@ -15,7 +15,7 @@
 
 #include "commands.hpp"
 #include "curve_table.hpp"
-#include "model_option.hpp"
+#include "scene_options.hpp"
 
 namespace shearbench::cli {
 

@@ -49,7 +49,7 @@ nlohmann::json read_summary(const std::filesystem::path& path) {
 }
 
 double particle_steps(const RheologyPoint& p) {
-  return static_cast<double>(p.scene.particles) * static_cast<double>(p.scene.steps);
+  return static_cast<double>(p.scene->particles) * static_cast<double>(p.scene->steps);
 }
 
 // One row per point done, from its summary.json: what the plots and fits read.
@@ -161,7 +161,7 @@ std::string constitutive_fits(const RheologyStudy& study, const std::filesystem:
   for (const RheologyPoint& point : study.points) {
     const std::filesystem::path path = out / point.id / "summary.json";
     if (!std::filesystem::exists(path)) continue;
-    groups[{point.scene.volume_fraction, point.restitution}].push_back(read_summary(path));
+    groups[{point.scene->volume_fraction, point.restitution}].push_back(read_summary(path));
   }
   std::string csv =
       "phi,restitution,ratio,coefficient,points,x_min,x_max,intercept,intercept_se,slope,slope_se,chi2_per_dof\n";
@@ -227,7 +227,7 @@ void run_study(const Options& options) {
   std::vector<const RheologyPoint*> selected;
   const std::regex only(options.only.empty() ? ".*" : options.only);
   for (RheologyPoint& p : study.points) {
-    if (options.jobs > 1) p.scene.threads = 1;  // one core per point
+    if (options.jobs > 1) p.scene = p.scene.serial();  // one core per point
     if (std::regex_search(p.id, only)) selected.push_back(&p);
   }
   if (selected.empty())
@@ -244,7 +244,7 @@ void run_study(const Options& options) {
   }
   if (options.list) {
     for (const RheologyPoint* p : selected) {
-      fmt::print("{:<34} {:>12} steps {:>10.3g} particle-steps  {}\n", p->id, p->scene.steps, particle_steps(*p),
+      fmt::print("{:<34} {:>12} steps {:>10.3g} particle-steps  {}\n", p->id, p->scene->steps, particle_steps(*p),
                  rheology_point_done(out / p->id) ? "done" : "to do");
     }
     fmt::print("{} points, {} to do: {:.3g} of {:.3g} particle-steps\n", selected.size(), pending.size(), pending_work,
@@ -280,7 +280,7 @@ void run_study(const Options& options) {
         if (!options.quiet) {
           fmt::print(stderr, "rheology: {}/{} points done: {} in {:.1f} s ({:.3g} particle-steps/s); ETA {:.0f} s\n",
                      done, selected.size(), point.id, info.wall_seconds,
-                     static_cast<double>(info.steps_taken) * static_cast<double>(point.scene.particles) /
+                     static_cast<double>(info.steps_taken) * static_cast<double>(point.scene->particles) /
                          std::max(info.wall_seconds, 1e-9),
                      (pending_work - work_done) / std::max(rate, 1e-9));
         }

@@ -57,7 +57,15 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
 
 int available_threads() { return static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))); }
 
-std::pair<Scene, Plan> scene_and_plan(const SceneOptions& o) {
+struct PlannedScene {
+  Scene scene;
+  Plan plan;
+  std::optional<CheckedShearScene> shear;  // a shear scene's, with the planned kernel and threads
+};
+
+// The scene file, its plan and, for a shear scene, the scene with the planned
+// kernel and threads checked (once: `plan` refuses what `run` would).
+PlannedScene scene_and_plan(const SceneOptions& o) {
   Scene scene = load_scene(o.scene);
   if (o.steps) {
     if (scene.kind == SceneKind::collision) throw std::invalid_argument("--steps does not apply to a collision scene");
@@ -75,7 +83,9 @@ std::pair<Scene, Plan> scene_and_plan(const SceneOptions& o) {
       {o.kernel, o.threads, available_threads(), o.precision});
   scene.shear.kernel = scene.collision.kernel = plan.kernel;
   scene.shear.threads = plan.threads;
-  return {scene, plan};
+  std::optional<CheckedShearScene> shear;
+  if (scene.kind == SceneKind::shear) shear = checked_shear_scene(scene);
+  return {scene, plan, shear};
 }
 
 nlohmann::json plan_json(const Scene& scene, const Plan& plan) {
@@ -143,7 +153,7 @@ void add_scene_commands(CLI::App& app) {
   auto* plan_command = app.add_subcommand("plan", "Print what a scene will compute and why");
   add_scene_options(*plan_command, *plan_options);
   plan_command->callback([plan_options] {
-    const auto [scene, plan] = scene_and_plan(*plan_options);
+    const auto [scene, plan, shear] = scene_and_plan(*plan_options);
     if (plan_options->json) {
       fmt::print("{}\n", plan_json(scene, plan).dump(2));
     } else {
@@ -157,7 +167,7 @@ void add_scene_commands(CLI::App& app) {
   run->add_option("--out", run_options->out, "Output folder instead of the scene's run.output");
   run->add_flag("--quiet", run_options->quiet, "No progress display");
   run->callback([run_options] {
-    const auto [scene, plan] = scene_and_plan(*run_options);
+    const auto [scene, plan, shear] = scene_and_plan(*run_options);
     if (run_options->out) require_output_path("--out", *run_options->out);
     const std::filesystem::path out = run_options->out.value_or(scene.output);
     const nlohmann::json planned = plan_json(scene, plan);
@@ -206,14 +216,13 @@ void add_scene_commands(CLI::App& app) {
       return;
     }
     ShearExecution execution;
-    execution.scene = scene.shear;
     execution.out = out;
     execution.checkpoint = out / "checkpoint.bin";
     execution.dump_every = scene.dump_every;
     execution.progress = !run_options->quiet;
     execution.provenance = provenance;
     execution.extra_files = {{"scene.toml", scene.source}, {"plan.json", planned.dump(2) + "\n"}};
-    const nlohmann::json summary = execute_shear(execution);
+    const nlohmann::json summary = execute_shear(*shear, execution);
     if (run_options->json) {
       fmt::print("{}\n", summary.dump(2));
     } else {

@@ -17,13 +17,9 @@
 #include <shearbench/suite/plan.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
-#include "box_options.hpp"
 #include "commands.hpp"
-#include "integer_option.hpp"
+#include "scene_options.hpp"
 #include "shear_execution.hpp"
-#include "dump_option.hpp"
-#include "model_option.hpp"
-#include "scheme_option.hpp"
 
 namespace shearbench::cli {
 
@@ -35,8 +31,7 @@ int available_threads() { return static_cast<int>(std::max(1u, std::min(2u, std:
 
 void add_shear_command(CLI::App& app) {
   struct Options {
-    ShearScene scene;
-    double ratio = 0.3;
+    ShearSceneOptions box;
     std::optional<std::string> kernel;  // empty: the planner's choice
     std::optional<int> threads;
     std::optional<std::string> out;  // absent: no files; present: never empty
@@ -48,37 +43,18 @@ void add_shear_command(CLI::App& app) {
     bool no_stability_check = false;
   };
   auto options = std::make_shared<Options>();
-  ShearScene& scene = options->scene;
+  ShearScene& scene = options->box.scene;
   auto* command = app.add_subcommand("shear", "Run a sheared periodic box (Lees-Edwards) and report mean stresses");
-  add_box_options(*command, scene, options->ratio);
-  add_model_option(*command, scene.model);
-  add_scheme_option(*command, scene.scheme);
-  command
-      ->add_option("--shear-rate", scene.shear_rate,
-                   "Shear rate gamma T_n, |gamma T_n| <= 2 (a warning above 0.1, or at gamma T_r >= 1)")
-      ->capture_default_str();
-  command->add_option("--dt", scene.dt, "Time step dt/T_n")->capture_default_str();
-  command->add_option("--steps", scene.steps, "Number of steps")->check(integer_in("steps", 1))->capture_default_str();
+  add_shear_scene_options(*command, options->box,
+                          kBoxOptions | kModelOption | kSchemeOption | kShearRateOption | kTimeStepOption |
+                              kLengthOptions | kPackingOptions);
   command->add_option("--warmup", scene.warmup_steps, "Steps before averaging starts")
       ->check(integer_in("warm-up steps", 0))
-      ->capture_default_str();
-  command
-      ->add_option("--sample-every", scene.sample_every,
-                   "Steps between stress samples, in [1, steps - warmup] (a sample must fall after the warm-up)")
-      ->check(integer_in("sample interval", 1))
-      ->capture_default_str();
-  command->add_option("--contact-distance", scene.law.contact_distance, "r0/a, in [2, 4] (2 + 2h for a coating h)")
       ->capture_default_str();
   command->add_option("--kernel", options->kernel,
                       "Contact kernel (see `shearbench kernels`); default: the planner's choice from "
                       "results/benchmarks.csv (as `shearbench plan`), in double precision");
   command->add_option("--threads", options->threads, "OpenMP threads; default: the planner's choice");
-  command->add_option("--seed", scene.seed, "Seed of the initial packing")
-      ->check(integer_in("seed", 0))
-      ->capture_default_str();
-  command->add_option("--skin", scene.skin, "Neighbour-list skin / a")->capture_default_str();
-  command->add_option("--packing-sweeps", scene.packing_sweeps, "Random trial moves per particle when packing")
-      ->capture_default_str();
   command->add_option("--out", options->out, "Write stress_series.csv, velocity_profile.csv and summary.json here");
   command->add_option("--checkpoint", options->checkpoint,
                       "Checkpoint file: resumed from when it exists, written every --checkpoint-every steps, at "
@@ -92,18 +68,11 @@ void add_shear_command(CLI::App& app) {
   command->add_flag("--json", options->json, "Print one JSON object with the parameters and the results");
   command->add_flag("--quiet", options->quiet, "No progress display");
   command->callback([options] {
-    ShearScene& s = options->scene;
-    require_range("ratio T_n/T_r", options->ratio, 0.0, 1e12);
-    s.law.stiffness = 1.0;
-    s.law.dashpot = dashpot_for_ratio(options->ratio);
+    ShearScene s = options->box.with_law();
     s.stability_check = !options->no_stability_check;
-    // Everything but the thread count of a kernel not yet chosen is checked
-    // first, so that bad input gets validate()'s messages.
-    s.kernel = options->kernel.value_or("oracle");
-    s.threads = options->kernel ? options->threads.value_or(1) : 1;
-    validate(s);
     // The kernel and threads asked for, or the planner's choice (suite/plan.hpp)
-    // among the double-precision kernels, from the measured benchmarks.
+    // among the double-precision kernels, from the measured benchmarks; then
+    // the whole scene is checked, once.
     Scene planned;
     planned.kind = SceneKind::shear;
     planned.shear = s;
@@ -114,6 +83,7 @@ void add_shear_command(CLI::App& app) {
                   {options->kernel, options->threads, available_threads(), std::nullopt});
     s.kernel = plan.kernel;
     s.threads = plan.threads;
+    const CheckedShearScene checked = validate(s);
     if (!options->kernel && !options->quiet && !options->json) {
       fmt::print(stderr, "shearbench: kernel {} on {} thread(s), the planner's choice: {}\n", plan.kernel, plan.threads,
                  plan.kernel_reason);
@@ -123,21 +93,20 @@ void add_shear_command(CLI::App& app) {
         fmt::print(stderr, "shearbench: warning: {}\n", warning);
     }
     ShearExecution execution;
-    execution.scene = s;
     if (options->out) require_output_path("--out", *options->out);
     execution.out = options->out.value_or(std::string());
     execution.checkpoint = options->checkpoint;
     execution.checkpoint_every = options->checkpoint_every;
     execution.dump_every = options->dump_every;
     execution.progress = !options->quiet;
-    const nlohmann::json summary = execute_shear(execution);
+    const nlohmann::json summary = execute_shear(checked, execution);
     if (options->json) {
       fmt::print("{}\n", summary.dump(2));
       return;
     }
     const auto& total = summary["stress"]["total"];
     fmt::print("N = {}, phi = {}, T_n/T_r = {}, gamma T_n = {}, {} steps with kernel {} on {} thread(s)\n", s.particles,
-               s.volume_fraction, options->ratio, s.shear_rate, s.steps, s.kernel, s.threads);
+               s.volume_fraction, options->box.ratio, s.shear_rate, s.steps, s.kernel, s.threads);
     if (total.is_null()) {
       fmt::print("  sigma (tension positive): n/a (no averaged samples)\n  contacts per particle n/a, ");
     } else {

@@ -14,9 +14,9 @@
 #include <shearbench/suite/shear_run.hpp>
 #include <shearbench/suite/validate.hpp>
 
-#include "dump_option.hpp"
 #include "json_output.hpp"
 #include "output_lock.hpp"
+#include "scene_options.hpp"
 #include "stop_on_signal.hpp"
 
 namespace shearbench::cli {
@@ -42,7 +42,7 @@ nlohmann::json segments_json(const ShearResult& result) {
 
 nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) {
   const double r = scene.law.dashpot;
-  const double ratio = std::sqrt(scene.mass * scene.law.stiffness) / r;  // T_n/T_r
+  const double ratio = scene.law.ratio(scene.mass);  // T_n/T_r
   return {
       {"command", "shear"},
       // The scene's own units: what a, m and T_n are in them (1, 1, 1 from the
@@ -148,9 +148,8 @@ bool same_folder(const std::filesystem::path& a, const std::filesystem::path& b)
 
 }  // namespace
 
-nlohmann::json execute_shear(const ShearExecution& execution) {
-  const ShearScene& s = execution.scene;
-  validate(s);
+nlohmann::json execute_shear(const CheckedShearScene& checked, const ShearExecution& execution) {
+  const ShearScene& s = *checked;
   require_at_least("checkpoint interval", static_cast<long long>(execution.checkpoint_every), 1);
   validate_configuration_dump(execution.dump_every, execution.out, s.steps);
   const std::filesystem::path& checkpoint = execution.checkpoint;
@@ -177,8 +176,8 @@ nlohmann::json execute_shear(const ShearExecution& execution) {
   };
   const bool resuming = !checkpoint.empty() && std::filesystem::exists(checkpoint);
   double acceptance = NAN;  // unknown when resuming
-  ShearRun run =
-      resuming ? ShearRun::resume(s, checkpoint) : ShearRun(s, initial_shear_state(s, &acceptance, execution.progress));
+  ShearRun run = resuming ? ShearRun::resume(checked, checkpoint)
+                          : ShearRun(checked, initial_shear_state(checked, &acceptance, execution.progress));
   ConfigurationDump dump(execution.out / kConfigurationDumpFile, s, execution.dump_every, run.state(), resuming);
   Progress progress(resuming ? fmt::format("shear (resumed at step {})", run.step()) : std::string("shear"), s.steps,
                     execution.progress && Progress::terminal());

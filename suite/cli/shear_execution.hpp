@@ -22,7 +22,6 @@
 namespace shearbench::cli {
 
 struct ShearExecution {
-  ShearScene scene;
   std::filesystem::path out;         // empty: no files
   std::filesystem::path checkpoint;  // empty: no checkpoints
   std::uint64_t checkpoint_every = 10000;
@@ -37,6 +36,8 @@ struct ShearExecution {
 // Returns the summary (also written as summary.json). On interruption (SIGINT,
 // SIGTERM, when there is an output or a checkpoint) writes the checkpoint if one
 // was asked for, releases the output, and exits the process with status 130.
-nlohmann::json execute_shear(const ShearExecution& execution);
+// The scene is the validated one (validate(), shear_scene.hpp): nothing in it
+// is checked again.
+nlohmann::json execute_shear(const CheckedShearScene& scene, const ShearExecution& execution);
 
 }  // namespace shearbench::cli

@@ -11,8 +11,6 @@
 
 namespace shearbench {
 
-double dashpot_for_ratio(double ratio) { return ratio > 0.0 ? 1.0 / ratio : std::numeric_limits<double>::infinity(); }
-
 CollisionMeasurement simulate_collision(const CollisionSetup& setup) {
   require_range("ratio T_n/T_r", setup.ratio, 0.0, 1e12);
   if (setup.model == ContactModel::parallel && setup.ratio == 0.0) {
@@ -30,7 +28,7 @@ CollisionMeasurement simulate_collision(const CollisionSetup& setup) {
   constexpr double side = 40.0;
   KernelSetup kernel_setup;
   kernel_setup.model = setup.model;
-  kernel_setup.law = {1.0, dashpot_for_ratio(setup.ratio), r0};
+  kernel_setup.law = ContactLaw::from_ratio(1.0, setup.ratio, 1.0, r0);
   kernel_setup.mass = 1.0;
   kernel_setup.dt = setup.dt;
   kernel_setup.box = {side, 0.0};

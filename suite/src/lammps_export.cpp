@@ -17,7 +17,7 @@ namespace {
 std::string exact(double value) { return fmt::format("{}", value); }
 
 double ratio_of(const ShearScene& scene) {
-  return std::sqrt(scene.mass * scene.law.stiffness) / scene.law.dashpot;  // T_n / T_r
+  return scene.law.ratio(scene.mass);  // T_n / T_r
 }
 
 }  // namespace
@@ -162,16 +162,14 @@ run             ${{steps}}
       fmt::arg("hooke", hooke_command));
 }
 
-void export_lammps(const ShearScene& scene, const std::filesystem::path& dir) {
-  validate(scene);
+void export_lammps(const CheckedShearScene& checked, const std::filesystem::path& dir) {
+  const ShearScene& scene = *checked;
   // The deck's fix ave/time samples every sample_every steps; LAMMPS rejects 0.
   if (scene.sample_every == 0) {
     throw std::invalid_argument("sample interval = 0 is out of range for a LAMMPS deck: it must be at least 1");
   }
-  if (scene.model == ContactModel::parallel && !std::isfinite(scene.law.dashpot)) {
-    throw std::invalid_argument("the parallel model needs a finite dashpot: ratio T_n/T_r must be > 0");
-  }
-  const SystemState state = initial_shear_state(scene);
+  // (validate() already refused an infinite dashpot for the parallel model.)
+  const SystemState state = initial_shear_state(checked);
   const std::string data = lammps_data_file(scene, state);
   const std::string deck = lammps_deck(scene);
   std::filesystem::create_directories(dir);

@@ -14,6 +14,7 @@
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/suite/shear_run.hpp>
 #include <shearbench/suite/stability.hpp>
+#include <shearbench/suite/validate.hpp>
 
 namespace shearbench {
 
@@ -125,9 +126,6 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   const double phi = collision ? 0.0 : scene.shear.volume_fraction;
   const std::optional<std::string> kernel_request = request.kernel ? request.kernel : scene.kernel;
   const std::optional<int> thread_request = request.threads ? request.threads : scene.threads;
-  if (thread_request && *thread_request < 1) {
-    throw std::invalid_argument(fmt::format("threads = {} is out of range: it must be at least 1", *thread_request));
-  }
   const int max_threads = thread_request.value_or(request.available_threads);
 
   // The precision asked for, and by whom: a flag over a requested kernel's own
@@ -223,10 +221,14 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   }
   plan.precision = std::string(find_kernel(plan.kernel).precision);
   const KernelInfo& kernel = find_kernel(plan.kernel);
-  plan.threads = std::clamp(plan.threads, 1, kernel.max_threads);
-  if (thread_request && *thread_request > kernel.max_threads) {
-    throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
-                                            *thread_request, plan.kernel, kernel.max_threads));
+  // A requested count is kept as asked: the scene validator (shear_scene.hpp)
+  // checks it against the kernel, once, for a shear scene; a collision scene
+  // has no validator of its own, so its request is checked here.
+  if (thread_request) {
+    plan.threads = *thread_request;
+    if (collision) require_thread_count(kernel, plan.threads);
+  } else {
+    plan.threads = std::clamp(plan.threads, 1, kernel.max_threads);
   }
 
   // Time step against the contact and the stability bound, in units of T_n.
@@ -239,7 +241,7 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   } else {
     const ShearScene& s = scene.shear;
     plan.dt = s.dt / s.spring_time();
-    ratio = std::isinf(s.law.dashpot) ? 0.0 : std::sqrt(s.mass * s.law.stiffness) / s.law.dashpot;
+    ratio = s.law.ratio(s.mass);
     model = s.model;
     plan.lees_edwards = s.shear_rate != 0.0;
     plan.lees_edwards_reason = plan.lees_edwards
@@ -258,7 +260,7 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
   // The harness's bound (suite/stability.hpp), in units of T_n: a binary
   // collision has one contact, a box the coordination expected at its phi.
   if (collision) {
-    const ContactLaw law{1.0, ratio > 0.0 ? 1.0 / ratio : std::numeric_limits<double>::infinity(), 2.0};
+    const ContactLaw law = ContactLaw::from_ratio(1.0, ratio, 1.0, 2.0);
     const StabilityLimit limit = stability_limit(model, law, 1.0, 1.0);
     plan.expected_coordination = limit.coordination;
     plan.stability_limit = limit.dt_max;
@@ -267,11 +269,13 @@ Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks, 
     plan.expected_coordination = limit.coordination;
     plan.stability_limit = limit.dt_max / scene.shear.spring_time();
   }
-  if (plan.dt >= plan.stability_limit && (collision || scene.shear.stability_check)) {
+  // A shear scene's step is checked against the bound by the scene validator
+  // (require_stable_time_step), once; a collision's only here.
+  if (collision && plan.dt >= plan.stability_limit) {
     throw std::invalid_argument(fmt::format(
-        "time step dt = {:.4g} T_n is above the stability limit {:.4g} T_n of leapfrog with the {} contact law and "
-        "{} contacts per particle: it must be below it",
-        plan.dt, plan.stability_limit, to_string(model), plan.expected_coordination));
+        "time step dt = {} T_n is out of range: it must be below the stability limit {:.6g} T_n of leapfrog with "
+        "the {} contact law and {} contact per particle",
+        format_value(plan.dt), plan.stability_limit, to_string(model), plan.expected_coordination));
   }
   if (!collision) {
     plan.memory = estimate_memory(scene.shear);

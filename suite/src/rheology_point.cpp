@@ -335,7 +335,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
        {{"n", scene.particles},
         {"phi", scene.volume_fraction},
         {"restitution", point.restitution},
-        {"ratio", std::sqrt(scene.mass * scene.law.stiffness) / scene.law.dashpot},
+        {"ratio", scene.law.ratio(scene.mass)},
         {"shear_rate", scene.shear_rate},
         {"shear_rate_times_Tn", scene.shear_rate * time_unit},
         {"dt", scene.dt},
@@ -424,21 +424,21 @@ bool rheology_point_done(const std::filesystem::path& folder) {
 
 PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesystem::path& folder,
                                 const std::atomic<bool>* stop, const std::function<void(double)>& progress) {
-  const ShearScene& scene = point.scene;
+  const ShearScene& scene = *point.scene;
   const auto started = std::chrono::steady_clock::now();
   std::filesystem::create_directories(folder);
   const std::filesystem::path checkpoint = folder / "checkpoint.bin";
   PointRecord record;
   ShearRun run = [&] {
     if (std::filesystem::exists(checkpoint)) {
-      ShearRun resumed = ShearRun::resume(scene, checkpoint);
+      ShearRun resumed = ShearRun::resume(point.scene, checkpoint);
       record = load_record(folder, point.id, resumed.step());
       return resumed;
     }
-    const SystemState initial = initial_shear_state(scene);
+    const SystemState initial = initial_shear_state(point.scene);
     measure_order(scene, initial, 0, record.initial_q6, record.initial_translational);
     record.open.reset(profile_bins(scene), 0);
-    return ShearRun(scene, initial);
+    return ShearRun(point.scene, initial);
   }();
   record.segments.push_back(fmt::format("{} x {}", scene.kernel, scene.threads));
   const std::uint64_t first_step = run.step();

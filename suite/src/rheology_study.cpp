@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -158,40 +159,41 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
     for (std::size_t ei = 0; ei < std::max<std::size_t>(restitutions.size(), 1); ++ei) {
       for (const double rate : rates) {
         for (const double seed : seed_values) {
-          RheologyPoint p;
-          p.scene = scene0;
-          p.scene.volume_fraction = phi;
-          p.scene.shear_rate = rate;
-          p.scene.seed = static_cast<std::uint64_t>(seed);
+          ShearScene scene = scene0;
+          scene.volume_fraction = phi;
+          scene.shear_rate = rate;
+          scene.seed = static_cast<std::uint64_t>(seed);
+          double restitution = 0.0;
           if (!restitutions.empty()) {
-            p.restitution = restitutions[ei];
-            const double ratio = p.scene.model == ContactModel::series
-                                     ? reference::series_ratio_for_restitution(p.restitution)
-                                     : reference::parallel_ratio_for_restitution(p.restitution);
-            // T_n/T_r = sqrt(m K)/R.
-            p.scene.law.dashpot = std::sqrt(p.scene.mass * p.scene.law.stiffness) / ratio;
+            restitution = restitutions[ei];
+            const double ratio = scene.model == ContactModel::series
+                                     ? reference::series_ratio_for_restitution(restitution)
+                                     : reference::parallel_ratio_for_restitution(restitution);
+            scene.law = ContactLaw::from_ratio(scene.law.stiffness, ratio, scene.mass, scene.law.contact_distance);
           } else {
-            const double ratio = std::sqrt(p.scene.mass * p.scene.law.stiffness) / p.scene.law.dashpot;
-            p.restitution = p.scene.model == ContactModel::series ? reference::series_collision(ratio).restitution
-                                                                  : reference::parallel_collision(ratio).restitution;
+            const double ratio = scene.law.ratio(scene.mass);
+            restitution = scene.model == ContactModel::series ? reference::series_collision(ratio).restitution
+                                                              : reference::parallel_collision(ratio).restitution;
           }
-          p.strain = strain;
-          const double strain_per_step = std::fabs(rate) * p.scene.dt;
-          p.scene.steps = static_cast<std::uint64_t>(std::ceil(strain / strain_per_step - 1e-9));
-          p.scene.warmup_steps = 0;
-          p.scene.sample_every = std::max<std::uint64_t>(1, std::llround(sample_strain / strain_per_step));
-          p.window_steps = std::max<std::uint64_t>(1, std::llround(window_strain / strain_per_step));
-          p.snapshot_every = std::max<std::uint64_t>(1, p.window_steps / static_cast<std::uint64_t>(snapshots));
-          p.id = point_id(phi, p.restitution, rate * time_unit, p.scene.seed);
-          if (!ids.insert(p.id).second) {
-            throw std::invalid_argument(fmt::format("{}: the grid holds point {} twice", origin, p.id));
+          const double strain_per_step = std::fabs(rate) * scene.dt;
+          scene.steps = static_cast<std::uint64_t>(std::ceil(strain / strain_per_step - 1e-9));
+          scene.warmup_steps = 0;
+          scene.sample_every = std::max<std::uint64_t>(1, std::llround(sample_strain / strain_per_step));
+          const std::uint64_t window_steps = std::max<std::uint64_t>(1, std::llround(window_strain / strain_per_step));
+          const std::string id = point_id(phi, restitution, rate * time_unit, scene.seed);
+          if (!ids.insert(id).second) {
+            throw std::invalid_argument(fmt::format("{}: the grid holds point {} twice", origin, id));
           }
+          // Each point's scene is checked here, once: a bad grid is refused
+          // before any point runs, and the runs take the checked scene.
+          std::optional<CheckedShearScene> checked;
           try {
-            validate(p.scene);
+            checked = validate(scene);
           } catch (const std::invalid_argument& error) {
-            throw std::invalid_argument(fmt::format("{}: point {}: {}", origin, p.id, error.what()));
+            throw std::invalid_argument(fmt::format("{}: point {}: {}", origin, id, error.what()));
           }
-          result.points.push_back(std::move(p));
+          result.points.push_back({id, *checked, restitution, strain, window_steps,
+                                   std::max<std::uint64_t>(1, window_steps / static_cast<std::uint64_t>(snapshots))});
         }
       }
     }

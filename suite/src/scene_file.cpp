@@ -95,6 +95,21 @@ class TableReader {
     fail(fmt::format("{} = \"{}\" is not allowed: it must be one of {}", dotted(key), value, names));
   }
 
+  // contact.scheme: one of the six contact schemes by name (contact_scheme.hpp);
+  // a bad name is refused at its line and column, with the list.
+  [[nodiscard]] std::optional<ContactScheme> contact_scheme(std::string_view key) const {
+    const auto name = string(key);
+    if (!name) return std::nullopt;
+    try {
+      return parse_contact_scheme(*name);
+    } catch (const std::invalid_argument&) {
+      const toml::source_region& where = find(key)->source();
+      throw std::invalid_argument(fmt::format("{}:{}:{}: {} = \"{}\" is not allowed: it must be one of {}", origin_,
+                                              where.begin.line, where.begin.column, dotted(key), *name,
+                                              contact_scheme_names()));
+    }
+  }
+
   [[noreturn]] void fail(const std::string& what) const {
     throw std::invalid_argument(fmt::format("{}: {}", origin_, what));
   }
@@ -134,6 +149,7 @@ const toml::table* subtable(const toml::table& root, std::string_view key, const
 
 struct Contact {
   ContactModel model = ContactModel::series;
+  ContactScheme scheme = kPlainScheme;
   double stiffness = 1.0;
   double dashpot = 0.0;
   double contact_distance = 2.0;
@@ -142,11 +158,12 @@ struct Contact {
 Contact read_contact(const toml::table& root, double radius, double mass, const std::string& origin) {
   const TableReader t(subtable(root, "contact", origin), "contact", origin);
   if (!t.present()) t.fail("missing table [contact]");
-  t.allow({"model", "stiffness", "dashpot", "ratio", "restitution", "contact_distance", "coating"});
+  t.allow({"model", "scheme", "stiffness", "dashpot", "ratio", "restitution", "contact_distance", "coating"});
   Contact c;
   c.model = t.one_of("model", t.string("model").value_or("series"), {"series", "parallel"}) == "parallel"
                 ? ContactModel::parallel
                 : ContactModel::series;
+  if (auto scheme = t.contact_scheme("scheme")) c.scheme = *scheme;
   c.stiffness = t.positive("stiffness", t.required_number("stiffness"));
   const int given = int{t.has("dashpot")} + int{t.has("ratio")} + int{t.has("restitution")};
   if (given != 1) {
@@ -155,20 +172,20 @@ Contact read_contact(const toml::table& root, double radius, double mass, const 
                     "{} given",
                     given));
   }
-  // The one dimensionless group of a contact: T_n/T_r = sqrt(m K)/R.
-  const double stiffness_mass = std::sqrt(mass * c.stiffness);
+  // The one dimensionless group of a contact, T_n/T_r (ContactLaw::from_ratio).
+  const auto dashpot_for = [&](double ratio) { return ContactLaw::from_ratio(c.stiffness, ratio, mass, 2.0).dashpot; };
   if (auto r = t.number("dashpot")) {
     c.dashpot = t.positive("dashpot", *r);
   } else if (auto ratio = t.number("ratio")) {
     t.in_range("ratio", *ratio, 0.0, 1e12, c.model == ContactModel::parallel);
-    c.dashpot = *ratio > 0.0 ? stiffness_mass / *ratio : INFINITY;
+    c.dashpot = dashpot_for(*ratio);
   } else {
     const double e = t.in_range("restitution", *t.number("restitution"), 0.0, 1.0, /*lower_open=*/true);
     if (e == 1.0 && c.model == ContactModel::parallel) t.fail("contact.restitution = 1 needs the series model");
     const double target = e == 1.0                          ? 0.0
                           : c.model == ContactModel::series ? reference::series_ratio_for_restitution(e)
                                                             : reference::parallel_ratio_for_restitution(e);
-    c.dashpot = target > 0.0 ? stiffness_mass / target : INFINITY;
+    c.dashpot = dashpot_for(target);
   }
   if (t.has("contact_distance") && t.has("coating"))
     t.fail("give at most one of contact.contact_distance and contact.coating");
@@ -229,6 +246,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   const TableReader top(&root, "", origin);
   top.allow({"name", "kind", "particles", "contact", "flow", "time", "sampling", "collision", "run"});
   Scene scene;
+  scene.origin = origin;
   scene.source = std::string(text);
   const auto name = top.string("name");
   if (!name || name->empty()) top.fail("missing key 'name' (a string)");
@@ -261,7 +279,8 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
     const double spring_time = std::sqrt(mass / contact.stiffness);
     CollisionSetup& c = scene.collision;
     c.model = contact.model;
-    c.ratio = std::isinf(contact.dashpot) ? 0.0 : std::sqrt(mass * contact.stiffness) / contact.dashpot;
+    c.scheme = contact.scheme;
+    c.ratio = ContactLaw{contact.stiffness, contact.dashpot, 2.0 * radius}.ratio(mass);
     c.dt = time.positive("dt", time.required_number("dt")) / spring_time;
     if (auto duration = time.number("duration")) c.max_time = time.positive("duration", *duration) / spring_time;
     const TableReader collision(subtable(root, "collision", origin), "collision", origin);
@@ -281,8 +300,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   if (!count) particles.fail("missing key 'particles.count' (an integer)");
   s.particles =
       static_cast<std::size_t>(particles.integer_in("count", *count, 2, static_cast<std::int64_t>(kMaxParticles)));
-  s.volume_fraction = particles.in_range("volume_fraction", particles.required_number("volume_fraction"), 0.0, 0.74048,
-                                         /*lower_open=*/true);
+  s.volume_fraction = particles.required_number("volume_fraction");
   s.radius = particles.positive("radius", particles.number("radius").value_or(1.0));
   s.mass = particles.positive("mass", particles.number("mass").value_or(1.0));
   if (auto sweeps = particles.integer("packing_sweeps")) {
@@ -292,6 +310,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   s.skin = read_skin_radii(root, origin) * s.radius;
   const Contact contact = read_contact(root, s.radius, s.mass, origin);
   s.model = contact.model;
+  s.scheme = contact.scheme;
   s.law = {contact.stiffness, contact.dashpot, contact.contact_distance};
 
   const TableReader flow(subtable(root, "flow", origin), "flow", origin);
@@ -299,16 +318,12 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   s.shear_rate = flow.in_range("shear_rate", flow.number("shear_rate").value_or(0.0), -1e3, 1e3);
 
   time.allow({"dt", "steps", "warmup_steps"});
-  s.dt = time.positive("dt", time.required_number("dt"));
+  s.dt = time.required_number("dt");
   const auto steps = time.integer("steps");
   if (!steps) time.fail("missing key 'time.steps' (an integer)");
   s.steps = static_cast<std::uint64_t>(time.at_least("steps", *steps, 1));
   if (auto warmup = time.integer("warmup_steps")) {
     s.warmup_steps = static_cast<std::uint64_t>(time.at_least("warmup_steps", *warmup, 0));
-    if (s.warmup_steps >= s.steps) {
-      time.fail(fmt::format("time.warmup_steps = {} is out of range: it must be below time.steps = {}", s.warmup_steps,
-                            s.steps));
-    }
   }
 
   const TableReader sampling(subtable(root, "sampling", origin), "sampling", origin);
@@ -325,12 +340,20 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   }
   if (scene.kernel) s.kernel = *scene.kernel;
   if (scene.threads) s.threads = *scene.threads;
-  try {
-    validate(s);
-  } catch (const std::invalid_argument& error) {
-    top.fail(error.what());
-  }
+  // The values are checked by checked_shear_scene, once the kernel and threads
+  // are planned.
   return scene;
+}
+
+CheckedShearScene checked_shear_scene(const Scene& scene) {
+  if (scene.kind != SceneKind::shear) {
+    throw std::invalid_argument(fmt::format("{}: not a shear scene (kind = \"collision\")", scene.origin));
+  }
+  try {
+    return validate(scene.shear);
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(fmt::format("{}: {}", scene.origin, error.what()));
+  }
 }
 
 Scene load_scene(const std::filesystem::path& path) {

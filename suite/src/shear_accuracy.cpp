@@ -42,8 +42,7 @@ ShearAccuracyPoint run_one(const ShearAccuracyStudy& study, const ContactScheme&
   scene.steps = static_cast<std::uint64_t>(std::llround(duration / dt));
   scene.sample_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(study.sample_interval / dt)));
   scene.warmup_steps = static_cast<std::uint64_t>(std::llround(study.warmup_strain / std::fabs(scene.shear_rate) / dt));
-  validate(scene);
-  const ShearResult result = run_shear(scene, initial);
+  const ShearResult result = run_shear(validate(scene), initial);
   std::vector<double> shear, pressure;
   for (const StressSample& s : result.samples) {
     if (s.step <= scene.warmup_steps) continue;
@@ -70,7 +69,7 @@ std::vector<ShearAccuracyPoint> run_shear_accuracy(const ShearAccuracyStudy& stu
   }
   ShearScene packing_scene = study.scene;
   packing_scene.dt = study.reference_dt;
-  const SystemState initial = initial_shear_state(packing_scene);
+  const SystemState initial = initial_shear_state(validate(packing_scene));
   std::vector<ShearAccuracyPoint> points;
   points.push_back(run_one(study, study.reference_scheme, study.reference_dt, initial));
   points.back().reference = true;

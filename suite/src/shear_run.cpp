@@ -13,8 +13,8 @@
 
 namespace shearbench {
 
-SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance, bool progress) {
-  validate(scene);
+SystemState initial_shear_state(const CheckedShearScene& checked, double* packing_acceptance, bool progress) {
+  const ShearScene& scene = *checked;
   const double side = scene.box_side();
   const Packing packing =
       random_packing({scene.particles, side, scene.law.contact_distance, scene.seed, scene.packing_sweeps, progress});
@@ -137,8 +137,8 @@ ShearRun::ShearRun(ShearRun&&) noexcept = default;
 ShearRun& ShearRun::operator=(ShearRun&&) noexcept = default;
 ShearRun::~ShearRun() = default;
 
-ShearRun::ShearRun(const ShearScene& scene, const SystemState& initial) : impl_(std::make_unique<Impl>()) {
-  validate(scene);
+ShearRun::ShearRun(const CheckedShearScene& checked, const SystemState& initial) : impl_(std::make_unique<Impl>()) {
+  const ShearScene& scene = *checked;
   impl_->scene = scene;
   impl_->speed_limit = fluctuation_speed_limit(scene);
   impl_->kernel = make_kernel(scene.kernel, scene.kernel_setup());
@@ -151,8 +151,8 @@ ShearRun::ShearRun(const ShearScene& scene, const SystemState& initial) : impl_(
   impl_->progress.profile_mean_samples.assign(scene.profile_bins, 0.0);
 }
 
-ShearRun ShearRun::resume(const ShearScene& scene, const std::filesystem::path& checkpoint) {
-  validate(scene);
+ShearRun ShearRun::resume(const CheckedShearScene& checked, const std::filesystem::path& checkpoint) {
+  const ShearScene& scene = *checked;
   ShearCheckpoint saved = read_checkpoint(checkpoint);
   const std::string expected = scene_fingerprint(scene);
   if (saved.scene != expected) {
@@ -309,13 +309,13 @@ ShearResult ShearRun::result() const {
   return result;
 }
 
-ShearResult run_shear(const ShearScene& scene, const SystemState& initial, const StepObserver& observer) {
+ShearResult run_shear(const CheckedShearScene& scene, const SystemState& initial, const StepObserver& observer) {
   ShearRun run(scene, initial);
-  run.advance(scene.steps, observer);
+  run.advance(scene->steps, observer);
   return run.result();
 }
 
-ShearResult run_shear(const ShearScene& scene, const StepObserver& observer) {
+ShearResult run_shear(const CheckedShearScene& scene, const StepObserver& observer) {
   double acceptance = 0.0;
   const SystemState initial = initial_shear_state(scene, &acceptance);
   ShearResult result = run_shear(scene, initial, observer);

@@ -35,7 +35,7 @@ KernelSetup ShearScene::kernel_setup() const {
   return setup;
 }
 
-void validate(const ShearScene& scene) {
+CheckedShearScene validate(const ShearScene& scene) {
   if (scene.particles < 2 || scene.particles > kMaxParticles) {
     throw std::invalid_argument(fmt::format(
         "particles N = {} is out of range: it must be in [2, {}] (the kernels index particles with 32-bit integers)",
@@ -91,15 +91,13 @@ void validate(const ShearScene& scene) {
         scene.particles, scene.volume_fraction, side, 2.0 * reach, static_cast<long long>(std::floor(needed)) + 1));
   }
   const KernelInfo& kernel = find_kernel(scene.kernel);
-  if (scene.threads < 1 || scene.threads > kernel.max_threads) {
-    throw std::invalid_argument(fmt::format("threads = {} is out of range for kernel '{}': it must be in [1, {}]",
-                                            scene.threads, scene.kernel, kernel.max_threads));
-  }
+  require_thread_count(kernel, scene.threads);
   require_implemented(kernel, scene.scheme);
   // Explicit Euler's own limit dt <= 2 T_r is the Euler case of the bound below.
   check_contact_scheme(scene.model, scene.law, scene.dt, scene.scheme, /*allow_unstable=*/!scene.stability_check);
   if (scene.stability_check) require_stable_time_step(scene);
   require_memory_fits(scene);
+  return CheckedShearScene(scene);
 }
 
 }  // namespace shearbench

@@ -30,6 +30,11 @@ struct KernelInfo {
 [[nodiscard]] const KernelInfo& find_kernel(std::string_view name);
 [[nodiscard]] std::unique_ptr<Kernel> make_kernel(std::string_view name, const KernelSetup& setup);
 
+// The one check of a thread count against a kernel, for every caller (the
+// scene validator, the planner, make_kernel): throws std::invalid_argument
+// naming the value, the kernel and the allowed range [1, info.max_threads].
+void require_thread_count(const KernelInfo& info, int threads);
+
 [[nodiscard]] bool implements(const KernelInfo& info, const ContactScheme& scheme) noexcept;
 // Throws std::invalid_argument naming the scheme, the kernel and the schemes it takes.
 void require_implemented(const KernelInfo& info, const ContactScheme& scheme);

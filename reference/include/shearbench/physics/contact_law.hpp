@@ -37,6 +37,19 @@ struct ContactLaw {
 
   // T_r = R / K [T_n]; infinite for an infinitely stiff series dashpot.
   [[nodiscard]] double relaxation_time() const noexcept { return dashpot / stiffness; }
+
+  // The one conversion between the dashpot R and the contact's dimensionless
+  // group T_n/T_r = sqrt(m/K) / (R/K) = sqrt(m K) / R (reference/PHYSICS.md
+  // section 2), for particles of mass m. ratio 0 is the elastic limit of the
+  // series model, an infinite dashpot; a negative ratio gives a negative R,
+  // which the scene validator refuses. The command line's a = m = K = 1 makes
+  // R = 1/ratio.
+  [[nodiscard]] static ContactLaw from_ratio(double stiffness, double ratio, double mass,
+                                             double contact_distance) noexcept {
+    return {stiffness, ratio == 0.0 ? INFINITY : std::sqrt(mass * stiffness) / ratio, contact_distance};
+  }
+  // T_n/T_r = sqrt(m K) / R for particles of mass m; 0 for an infinite dashpot.
+  [[nodiscard]] double ratio(double mass) const noexcept { return std::sqrt(mass * stiffness) / dashpot; }
 };
 
 // Coefficients of one step of the contact law for a fixed dt, computed once per

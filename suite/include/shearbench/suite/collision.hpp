@@ -34,7 +34,4 @@ struct CollisionMeasurement {
 // Throws std::invalid_argument for out-of-range parameters or an unknown kernel.
 [[nodiscard]] CollisionMeasurement simulate_collision(const CollisionSetup& setup);
 
-// The dashpot R = K T_r of the ratio in these units (+inf at ratio 0).
-[[nodiscard]] double dashpot_for_ratio(double ratio);
-
 }  // namespace shearbench

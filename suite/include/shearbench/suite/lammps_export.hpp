@@ -32,9 +32,10 @@ inline constexpr const char* lammps_deck_name = "scene.in";
 // listed at its top (steps, pair = series|parallel|hooke, output files, ...).
 [[nodiscard]] std::string lammps_deck(const ShearScene& scene, const std::string& data_name = lammps_data_name);
 
-// Validates the scene, packs it and writes scene.data and scene.in into `dir`
+// Packs the (validated) scene and writes scene.data and scene.in into `dir`
 // (created if needed; each file written atomically). Throws
-// std::invalid_argument for a bad scene before anything is written.
-void export_lammps(const ShearScene& scene, const std::filesystem::path& dir);
+// std::invalid_argument, before anything is written, for sample_every = 0
+// (LAMMPS needs an interval) or a scene that cannot be packed.
+void export_lammps(const CheckedShearScene& scene, const std::filesystem::path& dir);
 
 }  // namespace shearbench

@@ -83,10 +83,12 @@ inline constexpr double kFloatSpeedMargin = 1.10;
 // chaotic flow, whose statistical errors are far above 2e-6.
 [[nodiscard]] std::string float_refusal(const Scene& scene);
 
-// Throws std::invalid_argument when an override names an unknown kernel or a
-// thread count the kernel cannot use, a precision other than double, float and
-// auto or one the requested kernel has no twin in, or when dt exceeds the
-// stability limit.
+// Throws std::invalid_argument when an override names an unknown kernel, a
+// precision other than double, float and auto or one the requested kernel has
+// no twin in, and for a collision scene a thread count the kernel cannot use or
+// a dt above the stability limit. A shear scene's values (its thread count and
+// dt included) are not checked here but by validate() (shear_scene.hpp), once,
+// on the scene with the planned kernel and threads.
 [[nodiscard]] Plan make_plan(const Scene& scene, const std::vector<BenchmarkRow>& benchmarks,
                              const PlanRequest& request);
 

@@ -32,7 +32,7 @@ namespace shearbench {
 
 struct RheologyPoint {
   std::string id;                    // folder name, e.g. "phi0.463-e0.8-g0.0025-s1"
-  ShearScene scene;                  // steps, sample_every, seed, phi, law and shear rate set
+  CheckedShearScene scene;           // steps, sample_every, seed, phi, law and shear rate set; validated
   double restitution = 0;            // the e asked for (its ratio is in scene.law)
   double strain = 0;                 // budget
   std::uint64_t window_steps = 0;    // steps per profile/order window

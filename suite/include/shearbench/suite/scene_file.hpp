@@ -31,12 +31,19 @@ struct Scene {
   // planner chooses; plan.hpp states the rule).
   std::string precision = "double";
   std::string source;  // the file's text, copied into the output folder
+  std::string origin;  // the file's name, for messages
 };
 
 // Throws std::invalid_argument naming the file, the key, the value and the
-// allowed range or type: for unknown keys, wrong types, missing keys and values
-// out of range, and for a shear scene that fails validate().
+// allowed range or type: for unknown keys, wrong types, missing keys and the
+// values the file's own form needs (those converted to others, counts before
+// they are narrowed). A shear scene's values are checked by
+// checked_shear_scene, once its kernel and threads are known (planned).
 [[nodiscard]] Scene parse_scene(std::string_view text, const std::string& origin);
 [[nodiscard]] Scene load_scene(const std::filesystem::path& path);
+
+// The shear scene of a parsed file (with the kernel and threads it holds by
+// then), checked once by validate(); its errors name the file.
+[[nodiscard]] CheckedShearScene checked_shear_scene(const Scene& scene);
 
 }  // namespace shearbench

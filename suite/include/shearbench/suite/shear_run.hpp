@@ -68,10 +68,13 @@ struct ShearResult {
   [[nodiscard]] bool has_averages() const { return averaged_samples > 0; }
 };
 
+// The harness takes only a CheckedShearScene (validate() in shear_scene.hpp), so
+// its values are checked once, before any of it runs, and never again here.
+
 // Packed positions, affine velocities w = gamma z e_x, no contacts, step 0.
-// Throws std::invalid_argument when the scene is invalid or cannot be packed.
+// Throws std::invalid_argument when the scene cannot be packed.
 // `progress`: the packing's progress on standard error when it is a terminal.
-[[nodiscard]] SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance = nullptr,
+[[nodiscard]] SystemState initial_shear_state(const CheckedShearScene& scene, double* packing_acceptance = nullptr,
                                               bool progress = false);
 
 // A run that went unstable: a non-finite position, velocity or contact force, a
@@ -144,7 +147,7 @@ using StepObserver = std::function<void(std::uint64_t)>;
 class ShearRun {
  public:
   // A fresh run from the given state (normally initial_shear_state's).
-  ShearRun(const ShearScene& scene, const SystemState& initial);
+  ShearRun(const CheckedShearScene& scene, const SystemState& initial);
   ShearRun(ShearRun&&) noexcept;
   ShearRun& operator=(ShearRun&&) noexcept;
   ~ShearRun();
@@ -152,7 +155,7 @@ class ShearRun {
   // Resumes a run from a checkpoint written by write_checkpoint. The scene may
   // differ from the checkpointed one only in steps, kernel and threads; anything
   // else is refused with std::invalid_argument naming the differing scenes.
-  [[nodiscard]] static ShearRun resume(const ShearScene& scene, const std::filesystem::path& checkpoint);
+  [[nodiscard]] static ShearRun resume(const CheckedShearScene& scene, const std::filesystem::path& checkpoint);
 
   // Steps until `last_step` (at most scene.steps) or until *stop becomes true,
   // checked between steps. Throws UnstableRunError when a stress sample is not
@@ -178,11 +181,11 @@ class ShearRun {
 };
 
 // Runs the scene from the given state (normally initial_shear_state's).
-[[nodiscard]] ShearResult run_shear(const ShearScene& scene, const SystemState& initial,
+[[nodiscard]] ShearResult run_shear(const CheckedShearScene& scene, const SystemState& initial,
                                     const StepObserver& observer = {});
 
-// Validates, packs and runs the scene. Throws std::invalid_argument for bad input
-// before any step is taken.
-[[nodiscard]] ShearResult run_shear(const ShearScene& scene, const StepObserver& observer = {});
+// Packs and runs the scene. Throws std::invalid_argument when it cannot be
+// packed, before any step is taken.
+[[nodiscard]] ShearResult run_shear(const CheckedShearScene& scene, const StepObserver& observer = {});
 
 }  // namespace shearbench

@@ -18,10 +18,10 @@ struct ShearScene {
   double radius = 1.0;           // a
   double mass = 1.0;             // m
   ContactModel model = ContactModel::series;
-  ContactLaw law{1.0, 1.0 / 0.3, 2.0};  // K, R, r0
-  ContactScheme scheme = kPlainScheme;  // integration of the series law (contact_scheme.hpp)
-  double shear_rate = 1e-2;             // gamma [1/T_n]
-  double dt = 0.02;                     // [T_n]
+  ContactLaw law = ContactLaw::from_ratio(1.0, 0.3, 1.0, 2.0);  // K, R (T_n/T_r = 0.3 at m = 1), r0
+  ContactScheme scheme = kPlainScheme;                          // integration of the series law (contact_scheme.hpp)
+  double shear_rate = 1e-2;                                     // gamma [1/T_n]
+  double dt = 0.02;                                             // [T_n]
   std::uint64_t steps = 10000;
   std::uint64_t warmup_steps = 0;   // steps before averages start
   std::uint64_t sample_every = 10;  // steps between stress samples; 0: no sampling
@@ -59,13 +59,43 @@ inline constexpr double kLargestShearRate = 2.0;
 // neighbour lists); validate() refuses N above this.
 inline constexpr std::size_t kMaxParticles = std::numeric_limits<std::uint32_t>::max() / 2;
 
+class CheckedShearScene;
+
 // Throws std::invalid_argument naming the first bad value and its allowed range,
 // including an unknown kernel, a thread count the kernel cannot use and a box too
 // small for the minimum-image convention, and (unless scene.stability_check is
 // false) a time step at or above the stability limit, and a sample interval
 // that puts no sample after the warm-up (sample_every = 0, sampling off, is
 // allowed: the averages are then NaN, reported as null). Packability is checked by
-// the packing.
-void validate(const ShearScene& scene);
+// the packing. Every check of a shear scene's values is here, once: the command
+// line and the scene files build a ShearScene and call this; the harness takes
+// only its result.
+CheckedShearScene validate(const ShearScene& scene);
+
+// A ShearScene that validate() accepted. Only validate() makes one (and
+// serial(), which keeps it valid), so a harness entry point that takes it
+// (shear_run.hpp, lammps_export.hpp, rheology_point.hpp) knows its values are
+// in range without checking them again; read-only, so that it stays so.
+class CheckedShearScene {
+ public:
+  [[nodiscard]] const ShearScene& get() const noexcept { return scene_; }
+  [[nodiscard]] const ShearScene& operator*() const noexcept { return scene_; }
+  [[nodiscard]] const ShearScene* operator->() const noexcept { return &scene_; }
+  // For the functions that only read a scene (stability_limit, box_side, ...).
+  operator const ShearScene&() const noexcept { return scene_; }  // NOLINT(google-explicit-constructor)
+
+  // The same scene on one thread: every kernel runs on one thread, and the
+  // memory a run needs does not grow with fewer threads, so it stays valid.
+  [[nodiscard]] CheckedShearScene serial() const {
+    CheckedShearScene copy = *this;
+    copy.scene_.threads = 1;
+    return copy;
+  }
+
+ private:
+  explicit CheckedShearScene(const ShearScene& scene) : scene_(scene) {}
+  friend CheckedShearScene validate(const ShearScene& scene);
+  ShearScene scene_;
+};
 
 }  // namespace shearbench
