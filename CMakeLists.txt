@@ -39,7 +39,11 @@ if(SHEARBENCH_SANITIZE)
   target_link_options(shearbench_options INTERFACE -fsanitize=address,undefined)
 endif()
 if(SHEARBENCH_TSAN)
-  target_compile_options(shearbench_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  # With clang and LLVM's OpenMP runtime (CMake preset tsan, scripts/tsan.sh),
+  # whose Archer tool tells ThreadSanitizer what OpenMP synchronises; GCC's
+  # libgomp cannot. The GCC optimize pragmas of some kernels are GCC's own, which
+  # clang ignores.
+  target_compile_options(shearbench_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer -Wno-unknown-pragmas)
   target_link_options(shearbench_options INTERFACE -fsanitize=thread)
 endif()
 

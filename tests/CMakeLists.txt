@@ -7,6 +7,19 @@ include(GoogleTest)
 # kernel against the oracle on 1 and 2 threads, and a resumed study point.
 set(SHEARBENCH_SANITIZE_SUBSET reference_test kinetic_theory_test statistics_test physics_test collision_test
                                contact_scheme_test kernel_crosscheck_test rheology_test)
+# The subset that CI runs under ThreadSanitizer with clang and LLVM's OpenMP
+# runtime (scripts/tsan.sh, label tsan_subset): every threaded kernel on 1 to 4
+# threads at small N, and (SHEARBENCH_TSAN only) the race controls below.
+set(SHEARBENCH_TSAN_SUBSET kernel_thread_count_test)
+# ignore_noninstrumented_modules=1, as Archer asks: libomp itself is not
+# instrumented, so ThreadSanitizer sees its internal locks and lock-free
+# handshakes (the first parallel region's mutex set-up in libomp.so, reported
+# as a race between pthread_mutex_init and pthread_mutex_lock) without their
+# order; Archer reports to ThreadSanitizer what the OpenMP constructs
+# synchronise, which is what the project's code relies on. Accesses made by
+# the project's own (instrumented) code are all still checked. exitcode=66:
+# the status a report leaves, which the negative control checks.
+set(SHEARBENCH_TSAN_OPTIONS "ignore_noninstrumented_modules=1:exitcode=66")
 
 # One executable per area; each test case is registered with ctest separately.
 function(shearbench_test name)
@@ -17,8 +30,14 @@ function(shearbench_test name)
   set(labels "")
   if(name IN_LIST SHEARBENCH_SANITIZE_SUBSET)
     set(labels LABELS sanitize_subset)
+  elseif(name IN_LIST SHEARBENCH_TSAN_SUBSET)
+    set(labels LABELS tsan_subset)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${labels})
+  set(environment "")
+  if(SHEARBENCH_TSAN)
+    set(environment ENVIRONMENT "TSAN_OPTIONS=${SHEARBENCH_TSAN_OPTIONS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${labels} ${environment})
 endfunction()
 
 shearbench_test(reference_test SOURCES reference_test.cpp LIBS shearbench_reference)
@@ -42,6 +61,24 @@ target_compile_definitions(file_safety_test PRIVATE SHEARBENCH_EXECUTABLE="$<TAR
 add_dependencies(file_safety_test shearbench)
 shearbench_test(kernel_crosscheck_test SOURCES kernel_crosscheck_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_race_test SOURCES kernel_race_test.cpp LIBS shearbench_kernels shearbench_suite shearbench_race_variants)
+shearbench_test(kernel_thread_count_test SOURCES kernel_thread_count_test.cpp LIBS shearbench_kernels shearbench_suite)
+
+# The ThreadSanitizer run's controls (tests/tsan_race_control.cpp): a pass with
+# a deliberate lost-update race, which ThreadSanitizer must report, and the
+# benchmarks' synchronised variants, which it must not.
+if(SHEARBENCH_TSAN)
+  add_executable(tsan_race_control tsan_race_control.cpp)
+  target_link_libraries(tsan_race_control PRIVATE shearbench_suite shearbench_race_variants shearbench_options)
+  foreach(mode racy clean)
+    add_test(NAME ThreadSanitizer.RaceControl_${mode}
+             COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:tsan_race_control> -DMODE=${mode}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tsan_expect.cmake)
+    set_tests_properties(ThreadSanitizer.RaceControl_${mode} PROPERTIES
+                         TIMEOUT 120 LABELS tsan_subset
+                         ENVIRONMENT "TSAN_OPTIONS=${SHEARBENCH_TSAN_OPTIONS};ARCHER_OPTIONS=verbose=1")
+  endforeach()
+  list(APPEND SHEARBENCH_TSAN_SUBSET tsan_race_control)
+endif()
 
 # shearbench-lammps against the suite (built only when LAMMPS was found). The
 # 2-rank cases run the driver under mpirun from inside the test; as root (CI
@@ -94,3 +131,4 @@ add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
 
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
+add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})

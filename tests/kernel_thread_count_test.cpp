@@ -1,0 +1,126 @@
+// Every threaded kernel on 1 to 4 threads at small N, bitwise against its own
+// 1-thread run: the thread-count test that CI also runs under ThreadSanitizer
+// with LLVM's OpenMP runtime and its Archer tool (scripts/tsan.sh, label
+// tsan_subset). ThreadSanitizer finds a race from the order of the accesses it
+// sees, not from a wrong result, so a few hundred particles and a few rebuilds
+// run every parallel region of a kernel; kernel_race_test.cpp and
+// KernelDeterminism look for wrong results from races at thousands of
+// particles, which ThreadSanitizer's slow-down (about 10x) makes too slow for CI.
+// Units: a = 1, m = 1, K = 1 (T_n = 1).
+
+#include <algorithm>
+#include <cstddef>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/suite/shear_run.hpp>
+
+#include "support/kernel_cases.hpp"
+
+namespace shearbench {
+namespace {
+
+using test::kThreadInvariantKernels;
+
+struct BoxCase {
+  std::size_t particles;
+  double skin;              // 0: rebuilt every step
+  double contact_distance;  // above 2 (the packing's): pairs overlap from the first step
+  int steps;                // enough for two rebuilds at least
+};
+
+struct Prepared {
+  KernelSetup setup;
+  SystemState state;
+};
+
+// A sheared random packing at phi = 0.6 with velocity fluctuations, at a time
+// far from zero (a Lees-Edwards offset that is an arbitrary fraction of L).
+Prepared sheared_box(const BoxCase& c) {
+  ShearScene scene;
+  scene.particles = c.particles;
+  scene.volume_fraction = 0.6;
+  scene.law = {1.0, 1.0 / 0.3, 2.0};
+  scene.shear_rate = 0.05;
+  scene.dt = 0.02;
+  scene.packing_sweeps = 20;
+  scene.seed = 7;
+  scene.skin = c.skin;
+  scene.profile_bins = 4;
+  Prepared p{scene.kernel_setup(), initial_shear_state(scene)};
+  p.setup.law.contact_distance = c.contact_distance;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> fluctuation(0.0, 0.05);
+  for (Vec3& v : p.state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
+  p.state.step = 54321;
+  return p;
+}
+
+struct KernelRun {
+  SystemState state;
+  Mat3 stress_sum = Mat3::Zero();
+  std::vector<double> profile_velocity_sum;
+  std::size_t contacts = 0;
+  KernelCounters counters;
+};
+
+KernelRun run_kernel(const KernelInfo& info, const Prepared& p, int steps, int threads) {
+  KernelSetup setup = p.setup;
+  setup.threads = threads;
+  auto kernel = make_kernel(info.name, setup);
+  kernel->load(p.state);
+  KernelRun run;
+  run.profile_velocity_sum.assign(setup.profile_bins, 0.0);
+  for (int s = 1; s <= steps; ++s) {
+    const StepSample sample = kernel->step(s % 5 == 0);
+    run.contacts += sample.contacts;
+    if (s % 5 != 0) continue;
+    run.stress_sum += sample.contact_virial + sample.kinetic;
+    for (std::size_t b = 0; b < setup.profile_bins; ++b) run.profile_velocity_sum[b] += sample.profile_velocity_sum[b];
+  }
+  kernel->save(run.state);
+  run.counters = kernel->counters();
+  return run;
+}
+
+TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThreadRunAtSmallN) {
+  // Rebuilt every step, and with a skin (the list kept between rebuilds).
+  const BoxCase cases[] = {{256, 0.0, 2.0, 10}, {500, 0.3, 2.06, 60}};
+  std::set<std::string> tested;
+  for (const BoxCase& c : cases) {
+    const Prepared p = sheared_box(c);
+    for (const KernelInfo& info : registered_kernels()) {
+      if (info.max_threads < 2) continue;
+      const std::string name(info.name);
+      SCOPED_TRACE(name + ", N = " + std::to_string(c.particles) + ", skin " + std::to_string(c.skin));
+      ASSERT_TRUE(kThreadInvariantKernels.contains(name))
+          << "a threaded kernel that does not claim bitwise thread invariance needs its own comparison here";
+      tested.insert(name);
+      const KernelRun one = run_kernel(info, p, c.steps, 1);
+      EXPECT_GT(one.state.contacts.size(), 0u);
+      EXPECT_GE(one.counters.rebuilds, 2u);
+      for (int threads = 2; threads <= std::min(info.max_threads, 4); ++threads) {
+        SCOPED_TRACE(std::to_string(threads) + " threads against 1");
+        const KernelRun many = run_kernel(info, p, c.steps, threads);
+        EXPECT_EQ(many.state.position, one.state.position);
+        EXPECT_EQ(many.state.velocity, one.state.velocity);
+        EXPECT_EQ(many.state.contacts, one.state.contacts);
+        EXPECT_EQ(many.stress_sum, one.stress_sum);
+        EXPECT_EQ(many.profile_velocity_sum, one.profile_velocity_sum);
+        EXPECT_EQ(many.contacts, one.contacts);
+        EXPECT_EQ(many.counters.rebuilds, one.counters.rebuilds);
+        EXPECT_EQ(many.counters.contact_updates, one.counters.contact_updates);
+      }
+    }
+  }
+  // Every kernel that claims thread invariance is threaded and was run here.
+  EXPECT_EQ(tested, kThreadInvariantKernels);
+}
+
+}  // namespace
+}  // namespace shearbench
