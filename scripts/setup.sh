@@ -13,6 +13,8 @@ packages=(
   python3-scipy               # the U test of scripts/bench_compare.py
   lammps liblammps-dev openmpi-bin  # shearbench-lammps (suite/lammps) and its mpirun tests
 )
+# (scripts/tsan.sh installs what its ThreadSanitizer build needs besides these:
+# clang, libomp-dev, libclang-rt-14-dev.)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
