@@ -317,6 +317,52 @@ TEST(Summary, FlagsAndEveryKernelSegmentOfAResume) {
   EXPECT_EQ(segments[1]["last_step"], 200);
 }
 
+// A resumed run's summary reports its stepping time and rate twice: over the
+// whole run (every invocation and kernel) and for this invocation alone, whose
+// steps are only the ones it took after the checkpoint.
+TEST(Summary, AResumeReportsThisInvocationsStepsTimeAndRateBesideTheWholeRuns) {
+  Scratch scratch;
+  const std::string flags = "shear --n 32 --phi 0.3 --packing-sweeps 10 --quiet --checkpoint ck.bin";
+  const Outcome first = run_in(scratch.path(), flags + " --json --steps 100 --kernel oracle");
+  ASSERT_EQ(first.status, 0) << first.output;
+  const auto one = nlohmann::json::parse(first.output);
+  EXPECT_EQ(one["invocation_steps"], 100) << one;
+  EXPECT_EQ(one["invocation_wall_seconds"], one["wall_seconds"]) << one;
+  EXPECT_EQ(one["invocation_particle_steps_per_second"], one["particle_steps_per_second"]) << one;
+
+  const Outcome second = run_in(scratch.path(), flags + " --json --steps 160 --kernel soa");
+  ASSERT_EQ(second.status, 0) << second.output;
+  const auto two = nlohmann::json::parse(second.output);
+  ASSERT_TRUE(two["resumed"].get<bool>()) << two;
+  EXPECT_EQ(two["invocation_steps"], 60) << two;
+  const double whole = two["wall_seconds"].get<double>();
+  const double own = two["invocation_wall_seconds"].get<double>();
+  ASSERT_GT(own, 0.0) << two;
+  // The whole run's time is the first invocation's plus this one's (summed in
+  // another order, so equal to rounding).
+  EXPECT_NEAR(whole, one["wall_seconds"].get<double>() + own, 1e-12 * whole) << two;
+  const double own_rate = two["invocation_particle_steps_per_second"].get<double>();
+  EXPECT_NEAR(own_rate, 32.0 * 60.0 / own, 1e-12 * own_rate) << two;
+  const double whole_rate = two["particle_steps_per_second"].get<double>();
+  EXPECT_NEAR(whole_rate, 32.0 * 160.0 / whole, 1e-12 * whole_rate) << two;
+
+  // The printed summary names this invocation's steps beside the whole run's rate.
+  const Outcome third = run_in(scratch.path(), flags + " --steps 170 --kernel soa");
+  ASSERT_EQ(third.status, 0) << third.output;
+  EXPECT_TRUE(std::regex_search(third.output, std::regex("particle-steps/s over the whole run; this invocation 10 "
+                                                         "steps, [0-9.e+]+ particle-steps/s")))
+      << third.output;
+
+  // Resuming a finished run takes no steps: no rate of its own, not a zero.
+  const Outcome fourth = run_in(scratch.path(), flags + " --json --steps 170 --kernel soa");
+  ASSERT_EQ(fourth.status, 0) << fourth.output;
+  const auto four = nlohmann::json::parse(fourth.output);
+  EXPECT_EQ(four["invocation_steps"], 0) << four;
+  EXPECT_EQ(four["invocation_wall_seconds"], 0.0) << four;
+  EXPECT_TRUE(four["invocation_particle_steps_per_second"].is_null()) << four;
+  EXPECT_GT(four["particle_steps_per_second"].get<double>(), 0.0) << four;
+}
+
 // A dilute box's packing no longer allocates for its empty volume (10^8 cells
 // of width r0 at phi = 1e-6, N = 256): under a 1 GiB address-space limit the
 // run (oracle: no cells of its own) completes.

@@ -1,9 +1,11 @@
 // `shearbench shear`: one sheared periodic box.
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include <fmt/format.h>
@@ -145,7 +147,14 @@ void add_shear_command(CLI::App& app) {
                  total["yy"].get<double>(), total["zz"].get<double>(), total["xz"].get<double>());
       fmt::print("  contacts per particle {:.4g}, ", summary["mean_contacts_per_particle"].get<double>());
     }
-    fmt::print("{:.4g} particle-steps/s\n", summary["particle_steps_per_second"].get<double>());
+    fmt::print("{:.4g} particle-steps/s", summary["particle_steps_per_second"].get<double>());
+    if (summary["resumed"].get<bool>()) {
+      // The rate above covers the earlier invocations too; this one's own:
+      const auto& rate = summary["invocation_particle_steps_per_second"];
+      fmt::print(" over the whole run; this invocation {} steps, {}", summary["invocation_steps"].get<std::uint64_t>(),
+                 rate.is_null() ? std::string("no rate") : fmt::format("{:.4g} particle-steps/s", rate.get<double>()));
+    }
+    fmt::print("\n");
   });
 }
 

@@ -97,8 +97,13 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
       {"rebuilds", result.counters.rebuilds},
       {"packing_acceptance",
        std::isnan(result.packing_acceptance) ? nlohmann::json(nullptr) : nlohmann::json(result.packing_acceptance)},
+      // Over every invocation of a resumed run (and every kernel of its
+      // segments), then of this invocation alone (null rate when it took no steps).
       {"wall_seconds", result.wall_seconds},
       {"particle_steps_per_second", result.particle_steps_per_second},
+      {"invocation_steps", result.invocation_steps},
+      {"invocation_wall_seconds", result.invocation_wall_seconds},
+      {"invocation_particle_steps_per_second", number_or_null(result.invocation_particle_steps_per_second)},
   };
 }
 

@@ -120,6 +120,10 @@ struct ShearRun::Impl {
   KernelCounters counted;    // of this kernel object's counters, already added to progress
   bool failed = false;       // an UnstableRunError was thrown: no further steps or checkpoints
   double speed_limit = 0.0;  // fluctuation_speed_limit(scene)
+  // This object's own share of progress.wall_seconds and progress.timed_steps
+  // (a resumed run's progress carries the earlier invocations' too).
+  double invocation_wall_seconds = 0.0;
+  std::uint64_t invocation_steps = 0;
 
   // Throws UnstableRunError (and marks the run failed) when `state` is faulty.
   void check(const SystemState& state, const std::string& fallback = {}) {
@@ -250,8 +254,11 @@ void ShearRun::advance(std::uint64_t last_step, const StepObserver& observer, co
       p.segments.back().last_step = p.step;
     }
   }
-  p.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  p.wall_seconds += seconds;
   p.timed_steps += p.step - first_step;
+  impl_->invocation_wall_seconds += seconds;
+  impl_->invocation_steps += p.step - first_step;
   const KernelCounters now = impl_->kernel->counters();
   p.rebuilds += now.rebuilds - impl_->counted.rebuilds;
   p.contact_updates += now.contact_updates - impl_->counted.contact_updates;
@@ -306,6 +313,13 @@ ShearResult ShearRun::result() const {
   result.particle_steps_per_second =
       p.wall_seconds > 0.0 ? static_cast<double>(scene.particles) * static_cast<double>(p.timed_steps) / p.wall_seconds
                            : 0.0;
+  result.invocation_steps = impl_->invocation_steps;
+  result.invocation_wall_seconds = impl_->invocation_wall_seconds;
+  if (impl_->invocation_steps > 0 && impl_->invocation_wall_seconds > 0.0) {
+    result.invocation_particle_steps_per_second = static_cast<double>(scene.particles) *
+                                                  static_cast<double>(impl_->invocation_steps) /
+                                                  impl_->invocation_wall_seconds;
+  }
   return result;
 }
 

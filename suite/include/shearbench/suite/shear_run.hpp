@@ -61,8 +61,16 @@ struct ShearResult {
   std::size_t averaged_samples = 0;
   std::vector<RunSegment> segments;
   KernelCounters counters;
-  double wall_seconds = 0.0;               // stepping only, not packing
+  // Stepping time only, not packing, summed over every invocation of a run
+  // that was checkpointed and resumed (and so over every kernel of its segments).
+  double wall_seconds = 0.0;
   double particle_steps_per_second = 0.0;  // N * steps / wall_seconds
+  // The same for this ShearRun object alone (this invocation: the steps since
+  // it was started or resumed), which a resumed benchmark must be read by.
+  std::uint64_t invocation_steps = 0;
+  double invocation_wall_seconds = 0.0;
+  double invocation_particle_steps_per_second =
+      NAN;  // N * invocation_steps / invocation_wall_seconds; NaN without steps
 
   [[nodiscard]] Mat3 mean_total() const { return mean_collisional + mean_streaming; }
   [[nodiscard]] bool has_averages() const { return averaged_samples > 0; }
