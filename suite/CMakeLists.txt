@@ -7,6 +7,7 @@ add_library(shearbench_suite
   src/configuration_dump.cpp
   src/constitutive_fit.cpp
   src/convergence.cpp
+  src/disordered_packing.cpp
   src/lammps_export.cpp
   src/memory_estimate.cpp
   src/packing.cpp

@@ -59,6 +59,18 @@ TEST(RheologyStudy, TheGridIsTheProductOfItsAxesWithStepsFromTheStrainBudget) {
   EXPECT_EQ(study.points.back().id, "phi0.4-e0.6-g0.05-s3");
 }
 
+TEST(RheologyStudy, EveryPointStartsFromTheScenesInitialState) {
+  EXPECT_EQ(parse_rheology_study(study_text(kGrid), "tiny.toml").points.front().scene.initial, InitialState::fcc);
+  std::string text = study_text(kGrid);
+  text.replace(text.find("packing_sweeps = 50"), 19, "initial = \"random\"");
+  const RheologyStudy study = parse_rheology_study(text, "tiny.toml");
+  for (const RheologyPoint& p : study.points) EXPECT_EQ(p.scene.initial, InitialState::random) << p.id;
+  text.replace(text.find("\"random\""), 8, "\"gas\"");
+  // Line 6 of the file: the study reports the scene part at the file's own lines.
+  EXPECT_NE(refusal(text).find("tiny.toml:6:11: particles.initial = \"gas\" is not allowed"), std::string::npos)
+      << refusal(text);
+}
+
 TEST(RheologyStudy, BadStudyFilesAreRefusedNamingTheKeyAndTheRange) {
   EXPECT_NE(refusal(study_text("")).find("missing table [study]"), std::string::npos);
   EXPECT_NE(refusal(study_text(kGrid, "")).find("run.kernel"), std::string::npos);

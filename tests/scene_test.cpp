@@ -121,6 +121,19 @@ TEST(SceneFile, RejectsMissingOrConflictingKeysAndInvalidToml) {
   expect_rejected(std::string(kGood) + "[collision]\nphase = 0.5\n", "only for kind = \"collision\"");
 }
 
+TEST(SceneFile, InitialStateIsFccByDefaultOrRandomAndABadOneIsRefusedAtItsLine) {
+  EXPECT_EQ(parse_scene(kGood, "good.toml").shear.initial, InitialState::fcc);
+  EXPECT_EQ(parse_scene(replaced(kGood, "count = 108", "count = 108\ninitial = \"fcc\""), "good.toml").shear.initial,
+            InitialState::fcc);
+  EXPECT_EQ(parse_scene(replaced(kGood, "count = 108", "count = 108\ninitial = \"random\""), "good.toml").shear.initial,
+            InitialState::random);
+  // kGood opens with an empty line, so "count = 108" is line 5 and the key line 6; its value starts at column 11.
+  expect_rejected(replaced(kGood, "count = 108", "count = 108\ninitial = \"glass\""),
+                  "bad.toml:6:11: particles.initial = \"glass\" is not allowed: it must be one of fcc");
+  expect_rejected(replaced(kGood, "count = 108", "count = 108\ninitial = 1"),
+                  "particles.initial = 1 has the wrong type: expected a string");
+}
+
 TEST(Planner, PicksTheFastestMeasuredKernelAtTheNearestPoint) {
   const Scene scene = parse_scene(kGood, "good.toml");
   const std::vector<BenchmarkRow> rows{

@@ -73,6 +73,7 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
         {"skin", scene.skin},
         {"contact_distance", scene.law.contact_distance},
         {"packing_sweeps", scene.packing_sweeps},
+        {"initial", to_string(scene.initial)},
         {"box_side", result.side}}},
       {"build", build_json()},
       {"stress",
@@ -97,6 +98,7 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
       {"rebuilds", result.counters.rebuilds},
       {"packing_acceptance",
        std::isnan(result.packing_acceptance) ? nlohmann::json(nullptr) : nlohmann::json(result.packing_acceptance)},
+      {"initial_largest_overlap", number_or_null(result.initial_overlap)},
       {"wall_seconds", result.wall_seconds},
       {"particle_steps_per_second", result.particle_steps_per_second},
   };
@@ -176,9 +178,9 @@ nlohmann::json execute_shear(const ShearExecution& execution) {
     if (folder_lock) folder_lock->release();
   };
   const bool resuming = !checkpoint.empty() && std::filesystem::exists(checkpoint);
-  double acceptance = NAN;  // unknown when resuming
-  ShearRun run =
-      resuming ? ShearRun::resume(s, checkpoint) : ShearRun(s, initial_shear_state(s, &acceptance, execution.progress));
+  double acceptance = NAN, overlap = NAN;  // unknown when resuming
+  ShearRun run = resuming ? ShearRun::resume(s, checkpoint)
+                          : ShearRun(s, initial_shear_state(s, &acceptance, execution.progress, &overlap));
   ConfigurationDump dump(execution.out / kConfigurationDumpFile, s, execution.dump_every, run.state(), resuming);
   Progress progress(resuming ? fmt::format("shear (resumed at step {})", run.step()) : std::string("shear"), s.steps,
                     execution.progress && Progress::terminal());
@@ -228,6 +230,7 @@ nlohmann::json execute_shear(const ShearExecution& execution) {
   progress.finish();
   ShearResult result = run.result();
   result.packing_acceptance = acceptance;
+  result.initial_overlap = overlap;
   nlohmann::json summary = summary_json(s, result);
   summary["resumed"] = resuming;
   summary["provenance"] = execution.provenance;

@@ -11,20 +11,14 @@
 
 #include <shearbench/suite/progress.hpp>
 
+#include "packing_random.hpp"
+
 namespace shearbench {
 namespace {
 
-// Explicit conversions keep packings identical across standard libraries, whose
-// distributions are implementation-defined.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-std::size_t uniform_index(std::mt19937_64& rng, std::size_t n) {
-  return static_cast<std::size_t>(uniform01(rng) * static_cast<double>(n));
-}
-
-Vec3 periodic_delta(Vec3 d, double side) {
-  for (int k = 0; k < 3; ++k) d[k] -= std::nearbyint(d[k] / side) * side;
-  return d;
-}
+using packing_detail::periodic_delta;
+using packing_detail::uniform01;
+using packing_detail::uniform_index;
 
 // Uniform grid of cells at least r0 wide for the overlap test of a trial move.
 class CellGrid {
@@ -104,6 +98,18 @@ class CellGrid {
 
 }  // namespace
 
+std::string to_string(InitialState initial) { return initial == InitialState::random ? "random" : "fcc"; }
+
+std::optional<InitialState> initial_state_from_name(std::string_view name) {
+  if (name == "fcc") return InitialState::fcc;
+  if (name == "random") return InitialState::random;
+  return std::nullopt;
+}
+
+Packing initial_packing(const PackingRequest& request) {
+  return request.initial == InitialState::random ? disordered_packing(request) : random_packing(request);
+}
+
 Packing random_packing(const PackingRequest& request) {
   const std::size_t n = request.particles;
   const double side = request.side;
@@ -164,9 +170,7 @@ Packing random_packing(const PackingRequest& request) {
     for (std::uint32_t p = 0; p < n; ++p) {
       Vec3 trial = packing.position[p];
       for (int k = 0; k < 3; ++k) {
-        trial[k] += packing.step_size * (2.0 * uniform01(rng) - 1.0);
-        trial[k] -= std::floor(trial[k] / side) * side;
-        if (trial[k] >= side) trial[k] -= side;
+        trial[k] = packing_detail::wrap_into_box(trial[k] + packing.step_size * (2.0 * uniform01(rng) - 1.0), side);
       }
       ++tried;
       const bool free = grid.all_neighbours(trial, [&](std::uint32_t q) {

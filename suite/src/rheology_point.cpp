@@ -103,6 +103,7 @@ Window window_from_json(const nlohmann::json& j) {
 struct PointRecord {
   std::uint64_t step = 0;
   double initial_q6 = 0.0, initial_translational = 0.0;
+  double initial_overlap = 0.0;  // the packing's largest overlap (Packing::largest_overlap)
   std::vector<Window> windows;
   WindowAccumulator open;
   double wall_seconds = 0.0;          // over every call
@@ -113,7 +114,8 @@ struct PointRecord {
     for (const Window& w : windows) windows_json.push_back(shearbench::to_json(w));
     return {{"point", id},
             {"step", step},
-            {"initial", {{"q6", initial_q6}, {"translational", initial_translational}}},
+            {"initial",
+             {{"q6", initial_q6}, {"translational", initial_translational}, {"largest_overlap", initial_overlap}}},
             {"windows", windows_json},
             {"open_window",
              {{"start_step", open.start_step},
@@ -129,6 +131,10 @@ struct PointRecord {
     r.step = j.at("step").get<std::uint64_t>();
     r.initial_q6 = number_or_nan(j.at("initial").at("q6"));
     r.initial_translational = number_or_nan(j.at("initial").at("translational"));
+    // Absent from the sidecars of points started before the random start
+    // existed: those started from fcc, which has no overlap.
+    r.initial_overlap =
+        j.at("initial").contains("largest_overlap") ? number_or_nan(j.at("initial").at("largest_overlap")) : 0.0;
     for (const auto& w : j.at("windows")) r.windows.push_back(window_from_json(w));
     const auto& open = j.at("open_window");
     r.open.start_step = open.at("start_step").get<std::uint64_t>();
@@ -323,6 +329,8 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
       {"C4", combination([&](const Mat3& m) { return 2.0 * m(1, 1) / s0; })},
       {"relaxation_time_times_strain_rate", scene.relaxation_time() * std::fabs(scene.shear_rate)}};
   nlohmann::json order = {
+      {"initial_state", to_string(scene.initial)},
+      {"initial_largest_overlap", record.initial_overlap},
       {"q6_initial", record.initial_q6},
       {"translational_initial", record.initial_translational},
       {"q6_final", record.windows.empty() ? nlohmann::json(nullptr) : nlohmann::json(record.windows.back().q6)}};
@@ -342,6 +350,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
         {"steps", scene.steps},
         {"strain", point.strain},
         {"seed", scene.seed},
+        {"initial", to_string(scene.initial)},
         {"sample_every", scene.sample_every},
         {"model", to_string(scene.model)},
         {"scheme", to_string(scene.scheme)},
@@ -435,7 +444,7 @@ PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesyste
       record = load_record(folder, point.id, resumed.step());
       return resumed;
     }
-    const SystemState initial = initial_shear_state(scene);
+    const SystemState initial = initial_shear_state(scene, nullptr, false, &record.initial_overlap);
     measure_order(scene, initial, 0, record.initial_q6, record.initial_translational);
     record.open.reset(profile_bins(scene), 0);
     return ShearRun(scene, initial);

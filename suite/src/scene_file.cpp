@@ -204,6 +204,19 @@ double read_skin_radii(const toml::table& root, const std::string& origin) {
   return t.in_range("skin", t.number("skin").value_or(fallback), 0.0, 4.0);
 }
 
+// particles.initial: the packing the run starts from (packing.hpp). A bad
+// value is reported at its line and column.
+InitialState read_initial_state(const toml::table& table, const TableReader& particles, const std::string& origin) {
+  const auto name = particles.string("initial");
+  if (!name) return InitialState::fcc;
+  if (const auto initial = initial_state_from_name(*name)) return *initial;
+  const auto& where = table.get("initial")->source().begin;
+  throw std::invalid_argument(
+      fmt::format("{}:{}:{}: particles.initial = \"{}\" is not allowed: it must be one of fcc (the lattice, then "
+                  "random trial moves), random (a disordered packing)",
+                  origin, where.line, where.column, *name));
+}
+
 // A scene's name is the default output folder's last component, so it must be
 // one safe path component.
 bool is_safe_name(const std::string& name) {
@@ -276,7 +289,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   ShearScene& s = scene.shear;
   const TableReader particles(subtable(root, "particles", origin), "particles", origin);
   if (!particles.present()) top.fail("missing table [particles]");
-  particles.allow({"count", "volume_fraction", "radius", "mass", "packing_sweeps"});
+  particles.allow({"count", "volume_fraction", "radius", "mass", "packing_sweeps", "initial"});
   const auto count = particles.integer("count");
   if (!count) particles.fail("missing key 'particles.count' (an integer)");
   s.particles =
@@ -289,6 +302,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
     s.packing_sweeps =
         static_cast<int>(particles.integer_in("packing_sweeps", *sweeps, 0, std::numeric_limits<int>::max()));
   }
+  s.initial = read_initial_state(*subtable(root, "particles", origin), particles, origin);
   s.skin = read_skin_radii(root, origin) * s.radius;
   const Contact contact = read_contact(root, s.radius, s.mass, origin);
   s.model = contact.model;

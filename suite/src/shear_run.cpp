@@ -13,12 +13,14 @@
 
 namespace shearbench {
 
-SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance, bool progress) {
+SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance, bool progress,
+                                double* largest_overlap) {
   validate(scene);
   const double side = scene.box_side();
-  const Packing packing =
-      random_packing({scene.particles, side, scene.law.contact_distance, scene.seed, scene.packing_sweeps, progress});
+  const Packing packing = initial_packing(
+      {scene.particles, side, scene.law.contact_distance, scene.seed, scene.packing_sweeps, progress, scene.initial});
   if (packing_acceptance) *packing_acceptance = packing.acceptance;
+  if (largest_overlap) *largest_overlap = packing.largest_overlap;
   SystemState state;
   state.position = packing.position;
   state.velocity.reserve(scene.particles);
@@ -316,10 +318,11 @@ ShearResult run_shear(const ShearScene& scene, const SystemState& initial, const
 }
 
 ShearResult run_shear(const ShearScene& scene, const StepObserver& observer) {
-  double acceptance = 0.0;
-  const SystemState initial = initial_shear_state(scene, &acceptance);
+  double acceptance = 0.0, overlap = 0.0;
+  const SystemState initial = initial_shear_state(scene, &acceptance, false, &overlap);
   ShearResult result = run_shear(scene, initial, observer);
   result.packing_acceptance = acceptance;
+  result.initial_overlap = overlap;
   return result;
 }
 

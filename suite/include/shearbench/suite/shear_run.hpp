@@ -43,6 +43,7 @@ struct RunSegment {
 struct ShearResult {
   double side = 0.0;
   double packing_acceptance = 0.0;
+  double initial_overlap = 0.0;       // the packing's largest overlap (NaN when resumed: unknown)
   std::vector<StressSample> samples;  // every sample, warm-up included
   // Averages over the samples after the warm-up; NaN when there are none
   // (averaged_samples == 0: sampling off), never a made-up zero.
@@ -71,8 +72,9 @@ struct ShearResult {
 // Packed positions, affine velocities w = gamma z e_x, no contacts, step 0.
 // Throws std::invalid_argument when the scene is invalid or cannot be packed.
 // `progress`: the packing's progress on standard error when it is a terminal.
+// `largest_overlap`: the packing's (Packing::largest_overlap; 0 for fcc).
 [[nodiscard]] SystemState initial_shear_state(const ShearScene& scene, double* packing_acceptance = nullptr,
-                                              bool progress = false);
+                                              bool progress = false, double* largest_overlap = nullptr);
 
 // A run that went unstable: a non-finite position, velocity or contact force, a
 // particle outside the box, or a particle lost. what() names the step, the time,

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <shearbench/kernels/kernel.hpp>
+#include <shearbench/suite/initial_state.hpp>
 
 namespace shearbench {
 
@@ -27,7 +28,8 @@ struct ShearScene {
   std::uint64_t sample_every = 10;  // steps between stress samples; 0: no sampling
   std::size_t profile_bins = 10;    // z bins of the mean-velocity profile; 0: none
   std::uint64_t seed = 1;
-  int packing_sweeps = 1000;  // random trial moves per particle in the packing
+  int packing_sweeps = 1000;                 // random trial moves per particle in the fcc packing
+  InitialState initial = InitialState::fcc;  // the packing the run starts from (packing.hpp)
   std::string kernel = "oracle";
   int threads = 1;
   double skin = 0.3;  // neighbour-list skin, a length (scene files give run.skin in radii)
