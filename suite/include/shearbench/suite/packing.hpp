@@ -59,11 +59,11 @@ struct Packing {
 // r0 apart, the fcc packing's guarantee: the run starts with no contacts.
 // Above it no disordered packing of equal spheres is free of contacts; the
 // minimum (force balance within 1e-2 of the mean pair force) keeps overlaps,
-// Packing::largest_overlap the largest (0.06 to 0.07 r0 at phi = 0.695 for
-// N = 108 to 10^4). request.sweeps is not used. Throws std::invalid_argument
+// Packing::largest_overlap the largest (0.056 to 0.074 r0 at phi = 0.695
+// for N = 108 to 10^4). request.sweeps is not used. Throws std::invalid_argument
 // naming phi when the largest overlap exceeds kRandomPackingOverlapTolerance r0.
 // Cost: at most kRandomPackingMaxSteps steps of O(N) each (a cell list rebuilt
-// every step): at phi = 0.695, 2400 steps for N = 1000 and 5800 for N = 10^4;
+// every step): at phi = 0.695, 2400 to 4600 steps for N = 1000 and 5800 for 10^4;
 // at 0.58 about 250. Progress on standard error as for fcc.
 [[nodiscard]] Packing disordered_packing(const PackingRequest& request);
 
