@@ -8,6 +8,7 @@ add_library(shearbench_suite
   src/constitutive_fit.cpp
   src/convergence.cpp
   src/kernel_catalogue.cpp
+  src/disordered_packing.cpp
   src/lammps_export.cpp
   src/memory_estimate.cpp
   src/packing.cpp
