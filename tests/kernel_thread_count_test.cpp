@@ -25,8 +25,6 @@
 namespace shearbench {
 namespace {
 
-using test::kThreadInvariantKernels;
-
 struct BoxCase {
   std::size_t particles;
   double skin;              // 0: rebuilt every step
@@ -52,7 +50,7 @@ Prepared sheared_box(const BoxCase& c) {
   scene.seed = 7;
   scene.skin = c.skin;
   scene.profile_bins = 4;
-  Prepared p{scene.kernel_setup(), initial_shear_state(scene)};
+  Prepared p{scene.kernel_setup(), initial_shear_state(validate(scene))};
   p.setup.law.contact_distance = c.contact_distance;
   std::mt19937_64 rng(9);
   std::normal_distribution<double> fluctuation(0.0, 0.05);
@@ -98,7 +96,7 @@ TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThr
       if (info.max_threads < 2) continue;
       const std::string name(info.name);
       SCOPED_TRACE(name + ", N = " + std::to_string(c.particles) + ", skin " + std::to_string(c.skin));
-      ASSERT_TRUE(kThreadInvariantKernels.contains(name))
+      ASSERT_TRUE(info.thread_invariant)
           << "a threaded kernel that does not claim bitwise thread invariance needs its own comparison here";
       tested.insert(name);
       const KernelRun one = run_kernel(info, p, c.steps, 1);
@@ -118,8 +116,12 @@ TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThr
       }
     }
   }
-  // Every kernel that claims thread invariance is threaded and was run here.
-  EXPECT_EQ(tested, kThreadInvariantKernels);
+  // Every threaded kernel that claims thread invariance was run here.
+  std::set<std::string> claimed;
+  for (const KernelInfo& info : registered_kernels()) {
+    if (info.thread_invariant && info.max_threads >= 2) claimed.insert(std::string(info.name));
+  }
+  EXPECT_EQ(tested, claimed);
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ TEST(RandomPacking, InitialShearStateHasTheExactVolumeFraction) {
   scene.volume_fraction = 0.695;
   scene.initial = InitialState::random;
   double overlap = -1.0;
-  const SystemState state = initial_shear_state(scene, nullptr, false, &overlap);
+  const SystemState state = initial_shear_state(validate(scene), nullptr, false, &overlap);
   const double side = scene.box_side();
   const double phi = static_cast<double>(state.size()) * 4.0 / 3.0 * std::numbers::pi / (side * side * side);
   EXPECT_NEAR(phi, 0.695, 1e-12);
@@ -191,7 +191,7 @@ TEST(RandomPacking, InitialShearStateHasTheExactVolumeFraction) {
   EXPECT_GT(overlap, 0.0);
   // Not the fcc start with its seed.
   scene.initial = InitialState::fcc;
-  EXPECT_NE(initial_shear_state(scene).position, state.position);
+  EXPECT_NE(initial_shear_state(validate(scene)).position, state.position);
 }
 
 TEST(RandomPacking, RefusesAboveClosePacking) {

@@ -72,11 +72,11 @@ TEST(RheologyStudy, TheGridIsTheProductOfItsAxesWithStepsFromTheStrainBudget) {
 }
 
 TEST(RheologyStudy, EveryPointStartsFromTheScenesInitialState) {
-  EXPECT_EQ(parse_rheology_study(study_text(kGrid), "tiny.toml").points.front().scene.initial, InitialState::fcc);
+  EXPECT_EQ(parse_rheology_study(study_text(kGrid), "tiny.toml").points.front().scene->initial, InitialState::fcc);
   std::string text = study_text(kGrid);
   text.replace(text.find("packing_sweeps = 50"), 19, "initial = \"random\"");
   const RheologyStudy study = parse_rheology_study(text, "tiny.toml");
-  for (const RheologyPoint& p : study.points) EXPECT_EQ(p.scene.initial, InitialState::random) << p.id;
+  for (const RheologyPoint& p : study.points) EXPECT_EQ(p.scene->initial, InitialState::random) << p.id;
   text.replace(text.find("\"random\""), 8, "\"gas\"");
   // Line 6 of the file: the study reports the scene part at the file's own lines.
   EXPECT_NE(refusal(text).find("tiny.toml:6:11: particles.initial = \"gas\" is not allowed"), std::string::npos)
@@ -117,16 +117,16 @@ TEST(RheologyStudy, TimeStepsSchemesAndKernelsSpanTheGridWithSuffixesOnlyForList
   ASSERT_EQ(study.points.size(), 2u * 2u * 2u * 2u);
   const RheologyPoint& first = study.points.front();
   EXPECT_EQ(first.id, "phi0.3-e0.8-g0.02-s1-dt0.04-exp-touch-soa");
-  EXPECT_EQ(first.scene.dt, 0.04);
-  EXPECT_EQ(first.scene.steps, 500u);  // 0.4 / (0.02 x 0.04)
-  EXPECT_EQ(first.scene.kernel, "soa");
-  EXPECT_EQ(first.scene.scheme, kPlainScheme);
+  EXPECT_EQ(first.scene->dt, 0.04);
+  EXPECT_EQ(first.scene->steps, 500u);  // 0.4 / (0.02 x 0.04)
+  EXPECT_EQ(first.scene->kernel, "soa");
+  EXPECT_EQ(first.scene->scheme, kPlainScheme);
   const RheologyPoint& last = study.points.back();
   EXPECT_EQ(last.id, "phi0.3-e0.8-g0.02-s2-dt0.02-exp-event-simd-float");
-  EXPECT_EQ(last.scene.dt, 0.02);
-  EXPECT_EQ(last.scene.steps, 1000u);
-  EXPECT_EQ(last.scene.kernel, "simd-float");
-  EXPECT_EQ(last.scene.scheme, parse_contact_scheme("exp-event"));
+  EXPECT_EQ(last.scene->dt, 0.02);
+  EXPECT_EQ(last.scene->steps, 1000u);
+  EXPECT_EQ(last.scene->kernel, "simd-float");
+  EXPECT_EQ(last.scene->scheme, parse_contact_scheme("exp-event"));
 
   // One value per axis: no suffix, the value still applied; study.kernels
   // stands in for run.kernel.
@@ -138,9 +138,9 @@ TEST(RheologyStudy, TimeStepsSchemesAndKernelsSpanTheGridWithSuffixesOnlyForList
                            "tiny.toml");
   ASSERT_EQ(single.points.size(), 1u);
   EXPECT_EQ(single.points[0].id, "phi0.3-e0.8-g0.02-s1");
-  EXPECT_EQ(single.points[0].scene.dt, 0.01);
-  EXPECT_EQ(single.points[0].scene.kernel, "simd");
-  EXPECT_EQ(single.points[0].scene.scheme, parse_contact_scheme("exp-event"));
+  EXPECT_EQ(single.points[0].scene->dt, 0.01);
+  EXPECT_EQ(single.points[0].scene->kernel, "simd");
+  EXPECT_EQ(single.points[0].scene->scheme, parse_contact_scheme("exp-event"));
 }
 
 TEST(RheologyStudy, BadTimeStepsSchemesAndKernelsAreRefusedNamingTheValueAndTheAllowed) {

@@ -331,9 +331,9 @@ ShearResult run_shear(const CheckedShearScene& scene, const SystemState& initial
   return run.result();
 }
 
-SystemState initial_shear_state(const CheckedShearScene& checked, double* packing_acceptance, bool progress,
-                                double* largest_overlap) {
-  const ShearScene& scene = *checked;
+ShearResult run_shear(const CheckedShearScene& scene, const StepObserver& observer) {
+  double acceptance = 0.0, overlap = 0.0;
+  const SystemState initial = initial_shear_state(scene, &acceptance, false, &overlap);
   ShearResult result = run_shear(scene, initial, observer);
   result.packing_acceptance = acceptance;
   result.initial_overlap = overlap;
