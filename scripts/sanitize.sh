@@ -4,11 +4,8 @@
 # UndefinedBehaviorSanitizer. Needs what scripts/setup.sh installs.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-launcher=()
-if command -v ccache >/dev/null 2>&1; then
-  export CCACHE_BASEDIR="$PWD"
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-fi
+source scripts/build_helpers.sh
+set_ccache_launcher
 cmake --preset sanitize -DSHEARBENCH_LAMMPS=OFF "${launcher[@]}" >/dev/null
 cmake --build --preset sanitize -j "$(nproc)" --target sanitize_subset
 # KernelDeterminism (1 to 4 threads, bitwise) is left to the release run: under

@@ -15,24 +15,8 @@ packages=(
 )
 # (scripts/tsan.sh installs what its ThreadSanitizer build needs besides these:
 # clang, libomp-dev, libclang-rt-14-dev.)
-missing=()
-for package in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
-
-# ccache, where installed, makes rebuilds (and CI on a machine that built
-# before) fast; paths are taken relative to the checkout so that clones share it.
-launcher=()
-if command -v ccache >/dev/null 2>&1; then
-  export CCACHE_BASEDIR="$PWD"
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-fi
+source scripts/build_helpers.sh
+install_missing setup "${packages[@]}"
+set_ccache_launcher
 cmake --preset release -DSHEARBENCH_WERROR="${SHEARBENCH_WERROR:-OFF}" "${launcher[@]}" >/dev/null
 cmake --build --preset release -j "$(nproc)"
