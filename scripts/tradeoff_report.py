@@ -41,9 +41,13 @@ import sys
 from scipy import stats
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from accuracy_report import precision_of  # noqa: E402
+from kernel_facts import kernel_facts  # noqa: E402
 from bench_report import atomic_write  # noqa: E402
 
+# The registry's facts (`shearbench kernels --json`) give each kernel's precision:
+# SHEARBENCH names the binary, by default the release build of this checkout.
+SHEARBENCH = os.environ.get("SHEARBENCH", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build",
+                                                       "release", "suite", "cli", "shearbench"))
 REFERENCE = {"dt": 0.01, "scheme": "exp-event", "precision": "double"}
 FAMILY_ERROR = 0.05  # the chance, over all comparisons together, of calling a difference resolved from noise alone
 QUANTITIES = (
@@ -82,13 +86,13 @@ def combine(values):
     return mean, math.sqrt(variance / n)
 
 
-def variant_rows(groups):
+def variant_rows(groups, precision):
     rows = []
     for (phi, dt, scheme, kernel), summaries in sorted(groups.items()):
         p0 = summaries[0]["parameters"]
         row = {"phi": phi, "restitution": p0["restitution"], "shear_rate_Tn": p0["shear_rate_times_Tn"],
                "n": p0["n"], "dt": dt, "Tn_over_dt": 1.0 / dt, "scheme": scheme, "kernel": kernel,
-               "precision": precision_of(kernel), "seeds": len(summaries),
+               "precision": precision[kernel], "seeds": len(summaries),
                "strain": p0["strain"]}
         for column, _, read in QUANTITIES:
             row[column], row[column + "_se"] = combine([read(s) for s in summaries])
@@ -377,7 +381,8 @@ def effects_csv(effects):
 
 
 def main(study_dir, revision=""):
-    rows = variant_rows(read_points(study_dir))
+    precision = {k["name"]: k["precision"] for k in kernel_facts(SHEARBENCH)}
+    rows = variant_rows(read_points(study_dir), precision)
     add_differences(rows)
     effects = main_effects(rows)
     atomic_write(os.path.join(study_dir, "tradeoff.csv"), csv_text(rows))

@@ -157,12 +157,10 @@ TEST(RheologyStudy, BadTimeStepsSchemesAndKernelsAreRefusedNamingTheValueAndTheA
   EXPECT_NE(refusal(study_text(base + "time_steps = [0.02, -0.01]\n")).find("study.time_steps = -0.01"),
             std::string::npos);
   // Every point still goes through validate(): a step past the stability
-  // limit, and a scheme the kernel does not implement, are refused by point.
+  // limit is refused by point (every kernel now implements every scheme, so a
+  // scheme a kernel lacks can no longer be shown here).
   const std::string unstable = refusal(study_text(base + "time_steps = [0.02, 1.5]\n"));
   EXPECT_NE(unstable.find("point phi0.3-e0.8-g0.02-s1-dt1.5"), std::string::npos) << unstable;
-  const std::string events =
-      refusal(study_text(base + "schemes = [\"exp-event\"]\nkernels = [\"soa\", \"cells-coloured\"]\n"));
-  EXPECT_NE(events.find("point phi0.3-e0.8-g0.02-s1-cells-coloured"), std::string::npos) << events;
   // Without run.kernel and without study.kernels the study is refused.
   EXPECT_NE(refusal(study_text(base, "")).find("run.kernel"), std::string::npos);
 }
