@@ -13,6 +13,7 @@ add_library(shearbench_suite
   src/memory_estimate.cpp
   src/packing.cpp
   src/plan.cpp
+  src/read_file.cpp
   src/order_parameter.cpp
   src/progress.cpp
   src/rheology_point.cpp

@@ -237,6 +237,14 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"phi_above_fcc", "shear " + std::string("--n 32 --quiet") + " --phi 0.7405 --out out", 2,
             "phi = 0.7405 is out of range: it must be in \\(0, 0.74048\\]"},
         Row{"phi_help_agrees", "shear --help", 0, "Volume fraction, in \\(0, 0.74048\\]"},
+        // A file that exists but cannot be read (as root, permissions do not
+        // stop a read: /proc/self/mem fails its first read with EIO): the
+        // message names the file and the reason, not libstdc++'s
+        // "basic_filebuf::underflow".
+        Row{"unreadable_scene", "run /proc/self/mem", 2,
+            "scene file /proc/self/mem cannot be read: Input/output error"},
+        Row{"unreadable_study", "rheology /proc/self/mem --list", 2,
+            "study file /proc/self/mem cannot be read: Input/output error"},
         Row{"version", "--version", 0,
             "shearbench [0-9]+\\.[0-9]+\\.[0-9]+\\ngit revision ([0-9a-f]{12}(-modified)?|unknown)\\nbuild type "
             "[A-Za-z]+\\ncompiler .*\\nflags "

@@ -645,8 +645,8 @@ void ColouredCellKernel::process_unit(std::uint32_t base, double offset, ThreadS
   unit.contacts = 0;
   unit.overflow.clear();
   if constexpr (Sample) unit.sample.contact_virial.setZero();
-  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()),
-                            offset, unit, scratch);
+  evaluate_pairs<F>(unit.first.data(), unit.second.data(), static_cast<std::uint32_t>(unit.first.size()), offset, unit,
+                    scratch);
 }
 
 void ColouredCellKernel::sample_block(std::size_t block) {

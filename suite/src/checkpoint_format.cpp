@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <shearbench/suite/read_file.hpp>
 #include <shearbench/suite/atomic_file.hpp>
 
 namespace shearbench {
@@ -221,15 +222,7 @@ ShearCheckpoint read_checkpoint(const std::filesystem::path& path) {
     throw std::invalid_argument(
         fmt::format("checkpoint {} is not a regular file: give the path of a checkpoint file", path.string()));
   }
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw std::invalid_argument(fmt::format("checkpoint {} cannot be read", path.string()));
-  std::string bytes;
-  try {
-    bytes.assign(std::istreambuf_iterator<char>(file), {});
-  } catch (const std::exception& failure) {
-    throw std::invalid_argument(fmt::format("checkpoint {} cannot be read: {}", path.string(), failure.what()));
-  }
-  if (file.bad()) throw std::invalid_argument(fmt::format("checkpoint {} cannot be read", path.string()));
+  std::string bytes = read_file_whole(path, "checkpoint");
   check_integrity(bytes, path.string());
   bytes.resize(bytes.size() - kChecksumSize);
   Reader r(std::move(bytes), path.string());

@@ -12,6 +12,7 @@
 
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/read_file.hpp>
 #include <shearbench/suite/shear_run.hpp>
 #include <shearbench/suite/stability.hpp>
 #include <shearbench/suite/validate.hpp>
@@ -27,8 +28,7 @@ std::vector<BenchmarkRow> read_benchmark_table(const std::filesystem::path& path
                     "writes results/benchmarks.csv)",
                     path.string(), std::filesystem::exists(path, error) ? "is not a regular file" : "does not exist"));
   }
-  std::ifstream file(path);
-  if (!file) throw std::invalid_argument(fmt::format("benchmark table {} cannot be read", path.string()));
+  std::istringstream file(read_file_whole(path, "benchmark table"));
   std::string line;
   std::getline(file, line);  // header
   for (int number = 2; std::getline(file, line); ++number) {

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <shearbench/suite/read_file.hpp>
 #include <shearbench/suite/atomic_file.hpp>
 #include <shearbench/suite/order_parameter.hpp>
 #include <shearbench/suite/shear_band.hpp>
@@ -148,13 +149,7 @@ struct PointRecord {
   }
 };
 
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("cannot read '{}'", path.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string read_text(const std::filesystem::path& path) { return read_file_whole(path, "file"); }
 
 // The sidecar whose step matches the checkpoint's: windows.json, or the previous
 // one when a stop fell between writing windows.json and the checkpoint.

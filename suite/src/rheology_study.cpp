@@ -14,6 +14,7 @@
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/physics/contact_scheme.hpp>
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/read_file.hpp>
 
 namespace shearbench {
 namespace {
@@ -282,13 +283,7 @@ RheologyStudy parse_rheology_study(std::string_view text, const std::string& ori
 }
 
 RheologyStudy load_rheology_study(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in || std::filesystem::is_directory(path)) {
-    throw std::invalid_argument(fmt::format("cannot read the study file '{}'", path.string()));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_rheology_study(text.str(), path.string());
+  return parse_rheology_study(read_file_whole(path, "study file"), path.string());
 }
 
 }  // namespace shearbench

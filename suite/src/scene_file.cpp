@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/suite/read_file.hpp>
 #include <shearbench/suite/validate.hpp>
 
 namespace shearbench {
@@ -371,10 +372,7 @@ CheckedShearScene checked_shear_scene(const Scene& scene) {
 }
 
 Scene load_scene(const std::filesystem::path& path) {
-  std::ifstream file(path);
-  if (!file) throw std::invalid_argument(fmt::format("scene file {} cannot be read", path.string()));
-  const std::string text(std::istreambuf_iterator<char>(file), {});
-  return parse_scene(text, path.string());
+  return parse_scene(read_file_whole(path, "scene file"), path.string());
 }
 
 }  // namespace shearbench

@@ -37,11 +37,11 @@
 namespace shearbench {
 
 struct RheologyPoint {
-  std::string id;                    // folder name, e.g. "phi0.463-e0.8-g0.0025-s1"
-  CheckedShearScene scene;           // steps, sample_every, seed, phi, law, shear rate, dt, scheme, kernel set; validated
-  double restitution = 0;            // the e asked for (its ratio is in scene.law)
-  double strain = 0;                 // budget
-  std::uint64_t window_steps = 0;    // steps per profile/order window
+  std::string id;                  // folder name, e.g. "phi0.463-e0.8-g0.0025-s1"
+  CheckedShearScene scene;         // steps, sample_every, seed, phi, law, shear rate, dt, scheme, kernel set; validated
+  double restitution = 0;          // the e asked for (its ratio is in scene.law)
+  double strain = 0;               // budget
+  std::uint64_t window_steps = 0;  // steps per profile/order window
   std::uint64_t snapshot_every = 0;  // steps between sampled states within a window
 };
 
