@@ -70,7 +70,7 @@ shearbench_test(kernel_thread_count_test SOURCES kernel_thread_count_test.cpp LI
 # benchmarks' synchronised variants, which it must not.
 if(SHEARBENCH_TSAN)
   add_executable(tsan_race_control tsan_race_control.cpp)
-  target_link_libraries(tsan_race_control PRIVATE shearbench_suite shearbench_race_variants shearbench_options)
+  target_link_libraries(tsan_race_control PRIVATE shearbench_kernels shearbench_suite shearbench_race_variants shearbench_options)
   foreach(mode racy clean)
     add_test(NAME ThreadSanitizer.RaceControl_${mode}
              COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:tsan_race_control> -DMODE=${mode}
