@@ -71,7 +71,7 @@ race_variants::ContactScene small_scene() {
   scene.seed = 3;
   KernelSetup setup = scene.kernel_setup();
   setup.law.contact_distance = 2.06;
-  SystemState state = initial_shear_state(scene);
+  SystemState state = initial_shear_state(validate(scene));
   auto oracle = make_kernel("oracle", setup);
   oracle->load(state);
   for (int s = 0; s < 10; ++s) oracle->step(false);
