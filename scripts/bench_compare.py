@@ -35,6 +35,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_stats import DEFAULT_MAX_SPREAD, iteration_values, load_average, ratio_range, spread  # noqa: E402
+
 try:
     from scipy.stats import mannwhitneyu
 except ImportError:  # scripts/setup.sh installs python3-scipy
@@ -47,15 +50,11 @@ def load_values(paths, counter):
     for path in paths:
         with open(path) as handle:
             data = json.load(handle)
-        load = data.get("context", {}).get("load_avg")
+        load = load_average(data.get("context", {}))
         if load:
             loads.append(load[0])
-        for row in data.get("benchmarks", []):
-            if row.get("run_type", "iteration") != "iteration" or row.get("error_occurred"):
-                continue
-            if counter not in row:
-                raise SystemExit(f"{path}: benchmark {row['run_name']} has no counter '{counter}'")
-            values.setdefault(row["run_name"], []).append(float(row[counter]))
+        for name, found in iteration_values(data, counter, path, key=lambda row: row["run_name"]).items():
+            values.setdefault(name, []).extend(found)
     return values, loads
 
 
@@ -80,9 +79,8 @@ def compare_rows(pairs, alpha, max_spread):
     for label, a, b in pairs:
         med_a, med_b = statistics.median(a), statistics.median(b)
         ratio = med_b / med_a
-        ratios = sorted(y / x for x in a for y in b)
-        spread_a = max(a) / min(a) - 1.0
-        spread_b = max(b) / min(b) - 1.0
+        lowest, highest = ratio_range(a, b)
+        spread_a, spread_b = spread(a), spread(b)
         if min(len(a), len(b)) < 2:
             p = float("nan")
         else:
@@ -98,7 +96,7 @@ def compare_rows(pairs, alpha, max_spread):
         verdicts[label] = (ratio, p, verdict)
         lines.append(
             f"| {label} | {len(a)}/{len(b)} | {med_a:.4g} | {med_b:.4g} | {ratio:.3f} | "
-            f"{ratios[0]:.3f} to {ratios[-1]:.3f} | {p:.3g} | {verdict} |"
+            f"{lowest:.3f} to {highest:.3f} | {p:.3g} | {verdict} |"
         )
     return lines, verdicts
 
@@ -176,7 +174,7 @@ def main():
         p = sub.add_parser(name)
         p.add_argument("--counter", default="particle_steps_per_s")
         p.add_argument("--alpha", type=float, default=0.05)
-        p.add_argument("--max-spread", type=float, default=0.15)
+        p.add_argument("--max-spread", type=float, default=DEFAULT_MAX_SPREAD)
     run = sub.choices["run"]
     run.add_argument("--a", required=True, help="benchmark executable of side a (e.g. the old build)")
     run.add_argument("--b", required=True, help="benchmark executable of side b")

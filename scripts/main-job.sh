@@ -13,9 +13,14 @@ gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/figures.gp
 
 
 # Kernel performance on 1 and 2 threads: Google Benchmark JSON, then a table and
-# a plot made from it (rerun the last two lines on any benchmarks.json).
-build/release/suite/bench/shearbench_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+# a plot made from it (rerun the last two lines on any benchmarks.json). Five
+# repetitions of every benchmark in random order, each kept (the table gives
+# min, median and max and ranks the kernels only where their ranges do not
+# overlap); bench_stamp.py adds the end date, the load average at the end and
+# the CPU model to the JSON's context (Google Benchmark records only the start).
+build/release/suite/bench/shearbench_bench --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
   --benchmark_out=results/benchmarks.json.tmp --benchmark_out_format=json
+python3 scripts/bench_stamp.py results/benchmarks.json.tmp
 mv results/benchmarks.json.tmp results/benchmarks.json
 python3 scripts/bench_report.py results/benchmarks.json results
 gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/benchmarks.gp
@@ -23,7 +28,8 @@ gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/benchmarks.gp
 # The cost of each feature on and off, and the planner's choices on the shipped
 # scenes against the measured alternatives.
 build/release/suite/bench/shearbench_bench --features --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
-  --benchmark_report_aggregates_only=true --benchmark_out=results/feature_costs.json.tmp --benchmark_out_format=json
+  --benchmark_out=results/feature_costs.json.tmp --benchmark_out_format=json
+python3 scripts/bench_stamp.py results/feature_costs.json.tmp
 mv results/feature_costs.json.tmp results/feature_costs.json
 python3 scripts/bench_report.py --features results/feature_costs.json results
 python3 scripts/plan_report.py "$shearbench" suite/scenes results
@@ -43,8 +49,8 @@ fi
 "$shearbench" accuracy --out results
 "$shearbench" accuracy --shear --out results --n 2000 --phi 0.3 --strain 60
 build/release/suite/bench/shearbench_bench --schemes --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true \
-  --benchmark_report_aggregates_only=true \
   --benchmark_out=results/scheme_costs.json.tmp --benchmark_out_format=json
+python3 scripts/bench_stamp.py results/scheme_costs.json.tmp
 mv results/scheme_costs.json.tmp results/scheme_costs.json
 python3 scripts/accuracy_report.py results "$shearbench"
 gnuplot -e "dir='results'; kernels='${kernels}'" scripts/plot/accuracy.gp

@@ -131,6 +131,8 @@ add_test(NAME xyz_dump_test COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE
 set_tests_properties(xyz_dump_test PROPERTIES TIMEOUT 300)
 add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
+add_test(NAME Scripts.BenchReportRangesRanksAndMachineState
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_report_test.py)
 add_test(NAME Scripts.TradeoffReportResolvesAKnownDifference
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tradeoff_report_test.py)
 
