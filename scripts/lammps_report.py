@@ -13,6 +13,19 @@ import sys
 import tempfile
 
 
+def machine_line(data):
+    """The revision and machine state of one invocation (older JSON lacks some: said so)."""
+    machine = data.get("machine", {})
+
+    def load(key):
+        values = machine.get(key)
+        return ", ".join(f"{x:.2f}" for x in values) if values else "not recorded"
+
+    return (f"git {data.get('git_revision', 'not recorded')}; {machine.get('cpu', 'CPU not recorded')}, "
+            f"{machine.get('cores', '?')} cores; load average (1, 5, 15 min) before {load('load_avg_before')}, "
+            f"after {load('load_avg_after')}.")
+
+
 def main(sources, out_dir):
     lines = ["# LAMMPS beside the suite's kernels", "",
              "Each block was measured in one invocation of `suite/lammps/lammps_comparison.py` (the main job) on one "
@@ -26,12 +39,16 @@ def main(sources, out_dir):
         lines += [f"## N = {s['n']}, phi = {s['phi']}, T_n/T_r = {s['ratio_Tn_over_Tr']}, "
                   f"gamma T_n = {s['shear_rate_gamma_Tn']}, dt = {s['dt_over_Tn']} T_n, {s['steps']} steps "
                   f"(best of {data['repeat']}; {data['measured_at']})", "",
-                  "| engine | style | ranks or threads | particle-steps/s | ratio | neighbour builds |",
-                  "|---|---|---|---|---|---|"]
+                  machine_line(data), "",
+                  "| engine | style | ranks or threads | particle-steps/s | all repeats (min-max) | ratio | "
+                  "neighbour builds |",
+                  "|---|---|---|---|---|---|---|"]
         for row in data["rows"]:
             where = f"{row['ranks']} rank(s)" if "ranks" in row else f"{row['threads']} thread(s)"
+            repeats = row.get("all_particle_steps_per_second") or []
+            span = f"{min(repeats):.3e}-{max(repeats):.3e}" if repeats else ""
             lines.append(f"| {row['engine']} | {row['style']} | {where} | {row['particle_steps_per_second']:.3e} | "
-                         f"{row['ratio_to_lammps_hooke_1_rank']:.2f} | {row.get('neighbour_builds', '')} |")
+                         f"{span} | {row['ratio_to_lammps_hooke_1_rank']:.2f} | {row.get('neighbour_builds', '')} |")
         lines.append("")
         scale = scale or data.get("scale_run")
     if scale:

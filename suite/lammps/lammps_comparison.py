@@ -44,6 +44,15 @@ def cpu_model():
     return platform.processor() or "unknown"
 
 
+def git_revision(shearbench):
+    """The revision the suite was built from, as `shearbench --version` names it."""
+    version = subprocess.run([shearbench, "--version"], check=True, capture_output=True, text=True).stdout
+    for line in version.splitlines():
+        if line.startswith("git revision "):
+            return line.split()[-1]
+    return "unknown"
+
+
 def mpirun_prefix(ranks):
     return [] if ranks == 1 else ["mpirun", "--oversubscribe", "-np", str(ranks)]
 
@@ -168,6 +177,7 @@ def main():
     parser.add_argument("--scale-warmup", type=int, default=300)
     parser.add_argument("--scale-steps", type=int, default=200)
     args = parser.parse_args()
+    load_before = list(os.getloadavg())  # the machine's state when the measurements start
 
     shearbench = os.path.join(args.build, "suite/cli/shearbench")
     driver = os.path.join(args.build, "suite/lammps/shearbench-lammps")
@@ -224,7 +234,9 @@ def main():
         "scene": {"n": args.n, "phi": args.phi, "ratio_Tn_over_Tr": args.ratio, "shear_rate_gamma_Tn": args.shear_rate,
                   "dt_over_Tn": args.dt, "skin": args.skin, "steps": args.steps, "packing_sweeps": 100,
                   "start": "fresh packing, affine velocities, no contacts"},
-        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version()},
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
+                    "load_avg_before": load_before, "load_avg_after": list(os.getloadavg())},
+        "git_revision": git_revision(shearbench),
         "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "repeat": args.repeat,
         "units": "particle_steps_per_second = N * steps / wall_seconds of the stepping loop",
