@@ -27,6 +27,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_report import atomic_write, medians  # noqa: E402
+from bench_stats import DEFAULT_MAX_SPREAD, machine_lines, summaries  # noqa: E402
 from kernel_facts import kernel_facts  # noqa: E402
 
 TARGETS = (1e-2, 1e-3, 1e-4)
@@ -126,15 +127,30 @@ def main(out_dir, shearbench):
         "",
         "## Cost of each scheme on each kernel (particle-steps/s, relative to the plain exp-touch)",
         "",
+        *machine_lines(data["context"]),
+        "",
+        "Each cell: the median of the repetitions, [min-max] where they were kept (marked too wide to rank where "
+        f"max/min - 1 exceeds {DEFAULT_MAX_SPREAD:.0%}), and (x) the cost relative to exp-touch on the same kernel.",
+        "",
         "| kernel | " + " | ".join(s for s in sorted({s for _, s in costs})) + " |",
         "|---|" + "---|" * len({s for _, s in costs}),
     ]
+    ranges = {tuple(name.split("/")[1:3]): r for name, r in summaries(data, "particle_steps_per_s").items()}
     for kernel in kernels:
         cells = []
         plain = costs.get((kernel, PLAIN))
         for scheme in sorted({s for _, s in costs}):
             rate = costs.get((kernel, scheme))
-            cells.append("-" if rate is None else f"{rate:.3g} ({plain / rate:.2f}x)" if plain else f"{rate:.3g}")
+            if rate is None:
+                cells.append("-")
+                continue
+            cell = f"{rate:.3g}"
+            measured = ranges.get((kernel, scheme))
+            if measured is not None and measured.has_range:
+                cell += f" [{measured.min:.3g}-{measured.max:.3g}]"
+                if measured.spread > DEFAULT_MAX_SPREAD:
+                    cell += " **too wide to rank**"
+            cells.append(f"{cell} ({plain / rate:.2f}x)" if plain else cell)
         md.append(f"| {kernel} | " + " | ".join(cells) + " |")
     md += ["", "(x) is the cost relative to exp-touch on the same kernel: time per step of the scheme over plain's.", ""]
 
