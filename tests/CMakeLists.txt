@@ -133,6 +133,8 @@ add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
 add_test(NAME Scripts.BenchReportRangesRanksAndMachineState
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_report_test.py)
+add_test(NAME Scripts.LammpsReportNamesRevisionLoadAndRepeatRange
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/lammps_report_test.py)
 add_test(NAME Scripts.TradeoffReportResolvesAKnownDifference
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tradeoff_report_test.py)
 
