@@ -73,7 +73,7 @@ def repetitions_line(data, rates):
     return f"Each rate: min, median and max of {count} repetitions, {order}."
 
 
-def ranks(group, max_spread):
+def ranks(group):
     """kernel -> (rank text, the kernels it cannot be ranked against) within one benchmark point.
 
     A kernel's rank is the range of places it can take: 1 + the kernels certainly
@@ -179,7 +179,7 @@ def main(source, out_dir, max_spread=DEFAULT_MAX_SPREAD):
         points.setdefault((mode, n, phi, threads), {})[kernel] = s
     ranking = {}
     for (mode, n, phi, threads), group in points.items():
-        for kernel, rank in ranks(group, max_spread).items():
+        for kernel, rank in ranks(group).items():
             ranking[(mode, kernel, n, phi, threads)] = rank
     lines = [
         "# Kernel performance",
