@@ -24,8 +24,8 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_stats import (DEFAULT_MAX_SPREAD, interleaved, machine_lines, overlaps, ratio_range,  # noqa: E402
-                         summaries)
+from bench_stats import (DEFAULT_MAX_SPREAD, machine_lines, overlaps, random_interleaving,  # noqa: E402
+                         ratio_range, summaries)
 
 
 def atomic_write(path, text):
@@ -68,8 +68,9 @@ def repetitions_line(data, rates):
     if not any(s.has_range for s in rates.values()):
         return (f"Medians of {count} repetitions; only Google Benchmark's aggregates were kept "
                 "(--benchmark_report_aggregates_only), so there are no ranges and no ranking.")
-    order = ("interleaved in random order (--benchmark_enable_random_interleaving)" if interleaved(data)
-             else "run one after another, not interleaved")
+    order = {True: "interleaved in random order (--benchmark_enable_random_interleaving)",
+             False: "run one after another, not interleaved",
+             None: "interleaving not recorded"}[random_interleaving(data["context"])]
     return f"Each rate: min, median and max of {count} repetitions, {order}."
 
 

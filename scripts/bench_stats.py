@@ -31,18 +31,21 @@ def iteration_values(data, counter, source="benchmark JSON", key=base_name):
     return values
 
 
-def interleaved(data):
-    """Whether some benchmark's repetitions are not consecutive in the output (random interleaving)."""
-    seen, last = set(), None
-    for row in data.get("benchmarks", []):
-        if row.get("run_type", "iteration") != "iteration":
-            continue
-        name = base_name(row)
-        if name != last and name in seen:
-            return True
-        seen.add(name)
-        last = name
-    return False
+def random_interleaving(context):
+    """Whether the run interleaved its repetitions in random order, from the flags that
+    kernel_bench.cpp records in the context (`benchmark_arguments`); None when not recorded.
+    Google Benchmark writes a benchmark's repetitions together either way, so the
+    output's order cannot tell. A flag's value is read as the library reads it
+    (empty, or anything but 0/f/n/false/no/off, is true); the last one given counts."""
+    arguments = context.get("benchmark_arguments")
+    if arguments is None:
+        return None
+    enabled = False
+    for argument in arguments.split():
+        flag, _, value = argument.partition("=")
+        if flag == "--benchmark_enable_random_interleaving":
+            enabled = value.lower() not in ("0", "f", "n", "false", "no", "off")
+    return enabled
 
 
 class Summary:
@@ -128,8 +131,14 @@ def machine_lines(context):
         f"load average (1, 5, 15 min) before the run {loads('load_avg')}, after it {loads('load_avg_after')} "
         "(the load after includes the benchmark's own threads).",
     ]
+    if context.get("benchmark_arguments") is not None:
+        lines.append(f"Benchmark flags: `{context['benchmark_arguments']}`.")
+    # The 1-minute average decays over minutes, so it still counts the main job's step before
+    # the run (and counts niced background work): only more runnable work than CPUs is flagged.
     before = load_average(context, "load_avg")
-    if before and before[0] > 0.5:
-        lines.append(f"**The machine was not idle**: the 1-minute load average was {before[0]:.2f} when the run "
-                     "started, so other work shared the cores and the rates are below a quiet machine's.")
+    cpus = context.get("num_cpus") or 1
+    if before and before[0] > cpus:
+        lines.append(f"**The machine was not idle**: the 1-minute load average was {before[0]:.2f} on {cpus} CPUs "
+                     "when the run started, so other work shared the cores and the rates are below a quiet "
+                     "machine's.")
     return lines

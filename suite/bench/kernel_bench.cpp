@@ -255,12 +255,26 @@ SceneFlags take_scene_flags(int& argc, char** argv) {
   return flags;
 }
 
+// The Google Benchmark flags of this run as one line, for the JSON's context: a
+// report says from it how the numbers were taken (repetitions, random
+// interleaving), which the output's order does not show (the library writes a
+// benchmark's repetitions together even when it ran them interleaved).
+std::string benchmark_arguments(int argc, char** argv) {
+  std::string joined;
+  for (int i = 1; i < argc; ++i) {
+    if (i > 1) joined += ' ';
+    joined += argv[i];
+  }
+  return joined;
+}
+
 }  // namespace
 }  // namespace shearbench
 
 int main(int argc, char** argv) {
   using namespace shearbench;
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
+  const std::string arguments = benchmark_arguments(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("git_revision", shearbench::git_revision());
@@ -268,6 +282,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
   const char* bind = std::getenv("OMP_PROC_BIND");
   benchmark::AddCustomContext("omp_proc_bind", bind ? bind : "unset");
+  benchmark::AddCustomContext("benchmark_arguments", arguments);
   benchmark::AddCustomContext("scene", fmt::format("T_n/T_r = {}, shear rate {} / T_n, dt = {} T_n, presheared {} "
                                                    "steps, double precision",
                                                    kRatio, kShearRate, kDt, kPreshearSteps));

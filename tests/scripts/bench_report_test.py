@@ -28,7 +28,9 @@ RATES = {
 CONTEXT = {"date": "2026-12-17T10:00:00+00:00", "finished": "2026-12-17T10:30:00+00:00", "num_cpus": 2,
            "mhz_per_cpu": 2600, "load_avg": [0.2, 0.3, 0.4], "load_avg_after": [1.5, 1.25, 1.0],
            "git_revision": "abc123def456", "cpu_model": "Synthetic CPU 9000", "online_cores": 2,
-           "compiler": "g++ 12.2.0", "cxx_flags": "", "scene": "synthetic"}
+           "compiler": "g++ 12.2.0", "cxx_flags": "", "scene": "synthetic",
+           "benchmark_arguments": "--benchmark_repetitions=5 --benchmark_enable_random_interleaving=true "
+                                  "--benchmark_out=benchmarks.json.tmp --benchmark_out_format=json"}
 
 
 def name(mode, kernel, threads):
@@ -46,12 +48,11 @@ def row(run_name, rate, run_type="iteration", aggregate=None):
 
 def kernel_json(aggregates_only=False, context=CONTEXT):
     rows = []
-    if not aggregates_only:
-        # Repetition by repetition across the benchmarks, as random interleaving writes them.
-        for repetition in range(5):
-            rows += [row(name(*key), values[repetition]) for key, values in RATES.items()]
-    # The aggregates come last; a median aggregate far from the repetitions' shows which one the table used.
+    # Each benchmark's repetitions, then its aggregates, as Google Benchmark writes them
+    # (interleaved or not); a median aggregate far from the repetitions' shows which one the table used.
     for key, values in RATES.items():
+        if not aggregates_only:
+            rows += [row(name(*key), value) for value in values]
         median = sorted(values)[2]
         rows.append(row(name(*key), median if aggregates_only else 99.0, "aggregate", "median"))
         rows.append(row(name(*key), 0.1, "aggregate", "stddev"))
@@ -141,7 +142,7 @@ def main():
         soa = rows[("full_step", "soa", 1)]
         check(soa[5:9] == ["3.200e+07", "", "", "not kept"] and soa[9] == "2 (by median; no ranges)",
               f"aggregates only: {soa[5:10]}")
-        check("**The machine was not idle**: the 1-minute load average was 2.10" in markdown, "busy flag")
+        check("**The machine was not idle**: the 1-minute load average was 2.10 on 2 CPUs" in markdown, "busy flag")
         check("only Google Benchmark's aggregates were kept" in markdown, "aggregates-only named")
         checks += 1
 
@@ -183,6 +184,20 @@ def main():
         with open(broken) as f:
             check(f.read() == "[1, 2" and "broken.json" in result.stderr, "bad input: named, file untouched")
         checks += 1
+        check("min, median and max of 5 repetitions, interleaved in random order" in feature_md,
+              "feature costs: repetitions and interleaving named")
+        checks += 1
+
+    # The interleaving is read from the recorded flags as Google Benchmark reads them.
+    sys.path.insert(0, SCRIPTS)
+    from bench_stats import random_interleaving
+    flags = {"--benchmark_enable_random_interleaving": True, "--benchmark_enable_random_interleaving=false": False,
+             "--benchmark_enable_random_interleaving=1 --benchmark_enable_random_interleaving=no": False,
+             "--benchmark_repetitions=5": False}
+    for arguments, expected in flags.items():
+        check(random_interleaving({"benchmark_arguments": arguments}) is expected, f"interleaving of {arguments}")
+    check(random_interleaving({}) is None, "interleaving not recorded")
+    checks += 1
     print(f"bench_report: {checks} checks passed")
 
 
