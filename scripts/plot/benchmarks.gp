@@ -24,14 +24,15 @@ full(kernel, threads) = strcol(1) eq "full_step" && strcol(2) eq kernel && abs($
 pick(kernel, threads) = full(kernel, threads) ? $6 : NaN
 bound(column) = abs($2 - 0.6) < 1e-9 ? column(column) : NaN
 # The CSV lists each kernel's rows at one phi and thread count by N, so a line joins them.
-plot for [k=1:words(kernels)] dir."/benchmarks.csv" using 3:(pick(word(kernels, k), 1)) with linespoints lw 2 pt 7 lc k \
+# The bars first, so that the points of the lines are drawn over them.
+plot for [k=1:words(kernels)] for [t=1:2] dir."/benchmarks.csv" using 3:(pick(word(kernels, k), t)):9:10 \
+         with yerrorbars pt 0 lw 1 lc k notitle, \
+     for [k=1:words(kernels)] dir."/benchmarks.csv" using 3:(pick(word(kernels, k), 1)) with linespoints lw 2 pt 7 lc k \
          title word(kernels, k)." 1 thread", \
      for [k=1:words(kernels)] dir."/benchmarks.csv" using 3:(pick(word(kernels, k), 2)) with linespoints lw 2 pt 5 dt 2 lc k \
          title word(kernels, k)." 2 threads", \
-     for [k=1:words(kernels)] for [t=1:2] dir."/benchmarks.csv" using 3:(pick(word(kernels, k), t)):9:10 \
-         with yerrorbars pt -1 lw 1 lc k notitle, \
      dir."/benchmarks_bound.csv" using 1:(bound(4)) with linespoints lw 3 pt 9 ps 1.5 lc rgb "black" \
-         title "bound: fastest force-only, 1 thread", \
+         title "bound: fastest force-only, 1 thread, same run", \
      dir."/benchmarks_bound.csv" using 1:(bound(4)):3 with labels offset 0,1.2 font ",9" notitle, \
      target with lines lw 2 lc rgb "red" dt 4 title "target, 1 core: 4.0e7"
 set output
