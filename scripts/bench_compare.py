@@ -36,6 +36,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_stamp import main as stamp  # noqa: E402
 from bench_stats import DEFAULT_MAX_SPREAD, iteration_values, load_average, ratio_range, spread  # noqa: E402
 
 try:
@@ -50,9 +51,10 @@ def load_values(paths, counter):
     for path in paths:
         with open(path) as handle:
             data = json.load(handle)
-        load = load_average(data.get("context", {}))
-        if load:
-            loads.append(load[0])
+        before = load_average(data.get("context", {}))
+        after = load_average(data.get("context", {}), "load_avg_after")
+        if before:
+            loads.append(f"{before[0]:.2f}" + (f" to {after[0]:.2f}" if after else ""))
         for name, found in iteration_values(data, counter, path, key=lambda row: row["run_name"]).items():
             values.setdefault(name, []).extend(found)
     return values, loads
@@ -123,10 +125,10 @@ def command_compare(args):
     header = [f"Counter: {args.counter} (higher is better); alpha = {args.alpha}."]
     if loads_a or loads_b:
         header.append(
-            "Load average (1 min) at the start of each run: a "
-            + ", ".join(f"{x:.2f}" for x in loads_a)
+            "Load average (1 min) at the start (to the end, where recorded) of each run: a "
+            + ", ".join(loads_a)
             + "; b "
-            + ", ".join(f"{x:.2f}" for x in loads_b)
+            + ", ".join(loads_b)
             + "."
         )
     text = "\n".join(header + [""] + lines) + "\n"
@@ -159,6 +161,7 @@ def command_run(args):
             command += args.bench_args
             print(f"round {round_index + 1}/{args.rounds}: {side} = {binary}", file=sys.stderr, flush=True)
             subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+            stamp(f"{out}.tmp")  # the load average at the end, the CPU model
             os.replace(f"{out}.tmp", out)
             files[side].append(out)
     compare = argparse.Namespace(
