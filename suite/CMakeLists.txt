@@ -11,6 +11,7 @@ add_library(shearbench_suite
   src/disordered_packing.cpp
   src/lammps_export.cpp
   src/memory_estimate.cpp
+  src/openmp_defaults.cpp
   src/packing.cpp
   src/plan.cpp
   src/read_file.cpp

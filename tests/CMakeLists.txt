@@ -60,6 +60,9 @@ add_dependencies(bad_input_test shearbench)
 shearbench_test(file_safety_test SOURCES file_safety_test.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(file_safety_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>")
 add_dependencies(file_safety_test shearbench)
+shearbench_test(openmp_defaults_test SOURCES openmp_defaults_test.cpp LIBS shearbench_suite nlohmann_json::nlohmann_json)
+target_compile_definitions(openmp_defaults_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>")
+add_dependencies(openmp_defaults_test shearbench)
 shearbench_test(kernel_crosscheck_test SOURCES kernel_crosscheck_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_registry_test SOURCES kernel_registry_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_race_test SOURCES kernel_race_test.cpp LIBS shearbench_kernels shearbench_suite shearbench_race_variants)
@@ -133,6 +136,8 @@ add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
 add_test(NAME Scripts.TradeoffReportResolvesAKnownDifference
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tradeoff_report_test.py)
+add_test(NAME Scripts.BenchUnderLoadReportFindsTheSlowerSide
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_under_load_report_test.py)
 
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
 add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})

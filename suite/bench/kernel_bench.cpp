@@ -25,6 +25,7 @@
 #include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/openmp_defaults.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
 namespace shearbench {
@@ -255,19 +256,31 @@ SceneFlags take_scene_flags(int& argc, char** argv) {
   return flags;
 }
 
+// The OpenMP settings of this run (openmp_defaults.hpp): one context entry
+// per variable, "VALUE (user|default)" or "unset", and the whole as one line.
+void add_openmp_context() {
+  const OpenMPEnvironment& environment = openmp_environment();
+  for (const OpenMPSetting& s : environment.settings) {
+    benchmark::AddCustomContext(s.variable,
+                                s.value ? fmt::format("{} ({})", *s.value, to_string(s.source)) : std::string("unset"));
+  }
+  benchmark::AddCustomContext("openmp", describe(environment));
+}
+
 }  // namespace
 }  // namespace shearbench
 
 int main(int argc, char** argv) {
   using namespace shearbench;
+  // First: libgomp has read its environment already; this may re-execute the program once.
+  apply_openmp_defaults(argv, "shearbench_bench");
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("git_revision", shearbench::git_revision());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
   benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
-  const char* bind = std::getenv("OMP_PROC_BIND");
-  benchmark::AddCustomContext("omp_proc_bind", bind ? bind : "unset");
+  add_openmp_context();
   benchmark::AddCustomContext("scene", fmt::format("T_n/T_r = {}, shear rate {} / T_n, dt = {} T_n, presheared {} "
                                                    "steps, double precision",
                                                    kRatio, kShearRate, kDt, kPreshearSteps));

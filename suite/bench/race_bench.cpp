@@ -28,6 +28,7 @@
 #include <fmt/format.h>
 
 #include <shearbench/build_info/git_revision.hpp>
+#include <shearbench/suite/openmp_defaults.hpp>
 #include <shearbench/suite/collision.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
@@ -129,6 +130,8 @@ Flags take_flags(int& argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace shearbench;
+  // First: libgomp has read its environment already; this may re-execute the program once.
+  apply_openmp_defaults(argv, "shearbench_race_bench");
   const Flags flags = take_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
@@ -136,6 +139,7 @@ int main(int argc, char** argv) {
   if (!verify(scene)) return 1;
   if (flags.verify_only) return 0;
   benchmark::AddCustomContext("git_revision", shearbench::git_revision());
+  benchmark::AddCustomContext("openmp", describe(openmp_environment()));
   benchmark::AddCustomContext(
       "scene", fmt::format("N = {}, phi = {}, {} contacts, sheared 1000 steps (kernel_bench scene)", scene.particles(),
                            flags.phi, scene.contacts()));

@@ -9,6 +9,7 @@
 #include <shearbench/suite/kernel_catalogue.hpp>
 
 #include "commands.hpp"
+#include "json_output.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -36,12 +37,12 @@ void add_kernels_command(CLI::App& app) {
   command->add_flag("--json", *json,
                     "Print one JSON object: {\"kernels\": [...]} in display order, each with its name, description, "
                     "max_threads, crosscheck_tolerance, precision, thread_invariant, precision_twin (or null), "
-                    "display_order and schemes");
+                    "display_order and schemes; and \"openmp\": the OpenMP settings this process runs with");
   command->callback([json] {
     if (*json) {
       nlohmann::json kernels = nlohmann::json::array();
       for (const KernelEntry& kernel : catalogue::kernels()) kernels.push_back(kernel_json(kernel));
-      fmt::print("{}\n", nlohmann::json{{"kernels", kernels}}.dump(2));
+      fmt::print("{}\n", nlohmann::json{{"kernels", kernels}, {"openmp", openmp_json()}}.dump(2));
       return;
     }
     for (const KernelEntry& kernel : catalogue::kernels()) {

@@ -1,6 +1,7 @@
 #include "json_output.hpp"
 
 #include <shearbench/build_info/git_revision.hpp>
+#include <shearbench/suite/openmp_defaults.hpp>
 
 namespace shearbench::cli {
 
@@ -33,6 +34,18 @@ nlohmann::json build_json() {
           {"compiler", std::string("g++ ") + __VERSION__},
           {"build_type", SHEARBENCH_BUILD_TYPE},
           {"flags", SHEARBENCH_CXX_FLAGS}};
+}
+
+nlohmann::json openmp_json() {
+  const OpenMPEnvironment& environment = openmp_environment();
+  nlohmann::json settings = nlohmann::json::object();
+  for (const OpenMPSetting& s : environment.settings) {
+    settings[s.variable] = {{"value", s.value ? nlohmann::json(*s.value) : nlohmann::json(nullptr)},
+                            {"source", std::string(to_string(s.source))}};
+  }
+  return {{"settings", settings},
+          {"re_executed", environment.re_executed},
+          {"note", environment.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(environment.note)}};
 }
 
 }  // namespace shearbench::cli

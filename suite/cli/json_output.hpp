@@ -27,4 +27,9 @@ namespace shearbench::cli {
 // Git revision, compiler and flags of this build.
 [[nodiscard]] nlohmann::json build_json();
 
+// The OpenMP settings this process runs with (openmp_defaults.hpp):
+// {"settings": {VARIABLE: {"value": text or null, "source": "user" | "default" | "unset"}, ...},
+//  "re_executed": bool, "note": text or null}.
+[[nodiscard]] nlohmann::json openmp_json();
+
 }  // namespace shearbench::cli

@@ -11,18 +11,22 @@
 #include <fmt/format.h>
 
 #include <shearbench/build_info/git_revision.hpp>
+#include <shearbench/suite/openmp_defaults.hpp>
 
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  // First: libgomp has read its environment already; this may re-execute the program once.
+  shearbench::apply_openmp_defaults(argv, "shearbench");
   CLI::App app{
       "shearbench: contact kernels and a Lees-Edwards shear box for the series spring-dashpot model "
       "of Zhang & Rauenzahn (J. Rheol. 1997). Units: a = 1, m = 1, T_n = sqrt(m/K) = 1."};
   app.set_version_flag(
       "--version",
-      fmt::format("shearbench {}\ngit revision {}\nbuild type {}\ncompiler g++ {}\nflags {}", SHEARBENCH_VERSION,
-                  shearbench::git_revision(), SHEARBENCH_BUILD_TYPE, __VERSION__, SHEARBENCH_CXX_FLAGS),
-      "Print the version, git revision and build flags, and exit");
+      fmt::format("shearbench {}\ngit revision {}\nbuild type {}\ncompiler g++ {}\nflags {}\nopenmp {}",
+                  SHEARBENCH_VERSION, shearbench::git_revision(), SHEARBENCH_BUILD_TYPE, __VERSION__,
+                  SHEARBENCH_CXX_FLAGS, shearbench::describe(shearbench::openmp_environment())),
+      "Print the version, git revision, build flags and OpenMP settings, and exit");
   app.require_subcommand(1);
   app.fallthrough(false);
   shearbench::cli::add_curves_command(app);

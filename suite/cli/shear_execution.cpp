@@ -238,6 +238,7 @@ nlohmann::json execute_shear(const CheckedShearScene& checked, const ShearExecut
   nlohmann::json summary = summary_json(s, result);
   summary["resumed"] = resuming;
   summary["provenance"] = execution.provenance;
+  summary["openmp"] = openmp_json();  // what this invocation ran with
   if (!execution.out.empty()) {
     const std::filesystem::path& dir = execution.out;
     for (const auto& [name, contents] : execution.extra_files) write_file_atomically(dir / name, contents);
