@@ -187,6 +187,29 @@ TEST(OpenMPDefaultsProgram, NoReExecutionWhenTheUserSetEverythingOrTheGuardIsThe
   EXPECT_EQ(starts(libgomp_display(std::string(kOpenMPGuardVariable) + "='pid=1;set='")), 1);
 }
 
+TEST(OpenMPDefaultsProgram, AFailedReExecutionRunsOnAndSaysSo) {
+  // Without /proc (a private mount namespace, which needs the privilege to
+  // make one) /proc/self/exe cannot be executed.
+  const std::string isolate = "unshare --mount --propagation private sh -c 'umount -l /proc && ";
+  if (test::run_shell(isolate + "true' 2>/dev/null").status != 0) {
+    GTEST_SKIP() << "cannot make a mount namespace without /proc here";
+  }
+  const test::CommandOutcome outcome =
+      test::run_shell(isolate + clean_environment("") + SHEARBENCH_EXECUTABLE + " kernels --json' 2>&1");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json_at = outcome.output.find('{');
+  ASSERT_NE(json_at, std::string::npos) << outcome.output;
+  const std::string warning = outcome.output.substr(0, json_at);
+  EXPECT_NE(warning.find("shearbench: warning: re-executing /proc/self/exe"), std::string::npos) << warning;
+  const nlohmann::json openmp = nlohmann::json::parse(outcome.output.substr(json_at))["openmp"];
+  EXPECT_FALSE(openmp["re_executed"].get<bool>()) << openmp.dump(2);
+  EXPECT_TRUE(openmp["note"].is_string()) << openmp.dump(2);
+  // What libgomp read: nothing of the program's.
+  for (const OpenMPDefault& d : kOpenMPDefaults) {
+    EXPECT_EQ(openmp["settings"][std::string(d.variable)]["source"], "unset") << openmp.dump(2);
+  }
+}
+
 TEST(OpenMPDefaultsProgram, TheShearSummaryRecordsTheSettings) {
   const auto out =
       std::filesystem::path(::testing::TempDir()) / ("shearbench-openmp-test-" + std::to_string(::getpid()));
