@@ -25,6 +25,7 @@
 #include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/collision.hpp>
+#include <shearbench/suite/openmp_defaults.hpp>
 #include <shearbench/suite/shear_run.hpp>
 
 namespace shearbench {
@@ -268,11 +269,24 @@ std::string benchmark_arguments(int argc, char** argv) {
   return joined;
 }
 
+// The OpenMP settings of this run (openmp_defaults.hpp): one context entry
+// per variable, "VALUE (user|default)" or "unset", and the whole as one line.
+void add_openmp_context() {
+  const OpenMPEnvironment& environment = openmp_environment();
+  for (const OpenMPSetting& s : environment.settings) {
+    benchmark::AddCustomContext(s.variable,
+                                s.value ? fmt::format("{} ({})", *s.value, to_string(s.source)) : std::string("unset"));
+  }
+  benchmark::AddCustomContext("openmp", describe(environment));
+}
+
 }  // namespace
 }  // namespace shearbench
 
 int main(int argc, char** argv) {
   using namespace shearbench;
+  // First: libgomp has read its environment already; this may re-execute the program once.
+  apply_openmp_defaults(argv, "shearbench_bench");
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   const std::string arguments = benchmark_arguments(argc, argv);
   benchmark::Initialize(&argc, argv);
@@ -280,8 +294,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("git_revision", shearbench::git_revision());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
   benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
-  const char* bind = std::getenv("OMP_PROC_BIND");
-  benchmark::AddCustomContext("omp_proc_bind", bind ? bind : "unset");
+  add_openmp_context();
   benchmark::AddCustomContext("benchmark_arguments", arguments);
   benchmark::AddCustomContext("scene", fmt::format("T_n/T_r = {}, shear rate {} / T_n, dt = {} T_n, presheared {} "
                                                    "steps, double precision",
