@@ -31,7 +31,10 @@ target_include_directories(shearbench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 # contract only, and its users reach the kernels through kernel_catalogue.hpp.
 target_link_libraries(shearbench_suite PUBLIC shearbench_kernel_contract shearbench_reference fmt::fmt
                                        PRIVATE shearbench_kernels tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-                                       PRIVATE shearbench_options)
+                                       PRIVATE shearbench_options shearbench_build_info)
+# A point's summary.json names the version and revision of every build that ran it.
+set_source_files_properties(src/rheology_point.cpp PROPERTIES COMPILE_DEFINITIONS
+                            SHEARBENCH_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(build_info)
 add_subdirectory(cli)

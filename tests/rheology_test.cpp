@@ -1,6 +1,7 @@
 // Rheology studies (suite/rheology_study.hpp, suite/rheology_point.hpp): the
-// grid a study file spans, the refusals of bad study files, and a point that is
-// stopped mid-run and resumed ending bit for bit as an uninterrupted one.
+// grid a study file spans, the refusals of bad study files, a point that is
+// stopped mid-run and resumed ending bit for bit as an uninterrupted one, and
+// the builds that computed a point recorded in its summary, in order.
 
 #include <atomic>
 #include <filesystem>
@@ -12,7 +13,9 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/suite/rheology_point.hpp>
 #include <shearbench/suite/rheology_study.hpp>
@@ -207,6 +210,57 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
     EXPECT_EQ(file_text(base / "whole" / name), file_text(base / "parts" / name)) << name;
   }
   EXPECT_EQ(analysis_text(base / "whole"), analysis_text(base / "parts"));
+  std::filesystem::remove_all(base);
+}
+
+nlohmann::json json_file(const std::filesystem::path& path) { return nlohmann::json::parse(file_text(path)); }
+
+TEST(RheologyPoint, ItsSummaryNamesEveryBuildThatRanPartOfItInOrder) {
+  const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
+  const RheologyPoint& point = study.points.front();
+  const std::filesystem::path base =
+      std::filesystem::path(::testing::TempDir()) / ("shearbench-provenance-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  const nlohmann::json this_build = {{"version", SHEARBENCH_VERSION}, {"git_revision", git_revision()}};
+
+  // Run whole by one build, or stopped and resumed by the same build: that build, once.
+  ASSERT_TRUE(run_rheology_point(point, base / "whole").finished);
+  const nlohmann::json whole = json_file(base / "whole" / "summary.json")["provenance"];
+  EXPECT_EQ(whole["version"], SHEARBENCH_VERSION);
+  EXPECT_EQ(whole["git_revision"], git_revision());
+  EXPECT_EQ(whole["builds"], nlohmann::json::array({this_build}));
+
+  // Stopped, and the sidecar's record of the first call rewritten as an older
+  // build's: the resume by this build lists the older one first, then this one.
+  std::atomic<bool> stop{false};
+  int windows = 0;
+  ASSERT_FALSE(run_rheology_point(point, base / "older", &stop, [&](double) {
+                 if (++windows == 2) stop = true;
+               }).finished);
+  const std::filesystem::path sidecar = base / "older" / "windows.json";
+  nlohmann::json record = json_file(sidecar);
+  ASSERT_EQ(record["builds"].size(), 1u);
+  const nlohmann::json older = {{"version", "0.0.1"}, {"git_revision", "0123456789ab"}};
+  record["builds"][0] = older;
+  std::ofstream(sidecar) << record.dump();
+  ASSERT_TRUE(run_rheology_point(point, base / "older").finished);
+  const nlohmann::json resumed = json_file(base / "older" / "summary.json")["provenance"];
+  EXPECT_EQ(resumed["git_revision"], git_revision());
+  EXPECT_EQ(resumed["builds"], nlohmann::json::array({older, this_build}));
+
+  // A sidecar written before builds were recorded: its calls' builds are unknown, said so.
+  windows = 0;
+  stop = false;
+  ASSERT_FALSE(run_rheology_point(point, base / "before", &stop, [&](double) {
+                 if (++windows == 2) stop = true;
+               }).finished);
+  record = json_file(base / "before" / "windows.json");
+  record.erase("builds");
+  std::ofstream(base / "before" / "windows.json") << record.dump();
+  ASSERT_TRUE(run_rheology_point(point, base / "before").finished);
+  const nlohmann::json unknown = {{"version", "unknown"}, {"git_revision", "unknown"}};
+  EXPECT_EQ(json_file(base / "before" / "summary.json")["provenance"]["builds"],
+            nlohmann::json::array({unknown, this_build}));
   std::filesystem::remove_all(base);
 }
 

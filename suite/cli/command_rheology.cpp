@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <tuple>
 #include <mutex>
@@ -52,6 +53,51 @@ double particle_steps(const RheologyPoint& p) {
   return static_cast<double>(p.scene->particles) * static_cast<double>(p.scene->steps);
 }
 
+// The inertial number I = |gamma| d / sqrt(p / rho_p) and the friction
+// coefficient mu = sigma_xz sign(gamma) / p of a point (mu(I) rheology), from
+// its mean total stress. Stresses here are tension positive, so sigma_xz > 0 for
+// gamma > 0 and p = -(sigma_xx + sigma_yy + sigma_zz) / 3 > 0 in compression
+// (mu = -P_xz / p in the compression-positive convention). Standard errors by
+// first-order propagation: the pressure's as (se_xx + se_yy + se_zz) / 3, the
+// bound for any correlation of the three, then sigma_xz and p taken as
+// independent. Null where the point has no steady-state stresses or p <= 0.
+struct FrictionLaw {
+  nlohmann::json inertial_number, inertial_number_se, mu, mu_se;
+};
+
+FrictionLaw friction_law(const ShearScene& scene, const nlohmann::json& total) {
+  FrictionLaw out{nullptr, nullptr, nullptr, nullptr};
+  for (const char* c : {"xx", "yy", "zz", "xz"}) {
+    if (total[c].is_null()) return out;
+  }
+  const auto mean = [&](const char* c) { return total[c]["mean"].get<double>(); };
+  const auto error = [&](const char* c) { return total[c]["standard_error"].get<double>(); };
+  const double pressure = -(mean("xx") + mean("yy") + mean("zz")) / 3.0;
+  if (!(pressure > 0.0)) return out;
+  const double pressure_se = (error("xx") + error("yy") + error("zz")) / 3.0;
+  const double density = scene.mass / (4.0 / 3.0 * std::numbers::pi * std::pow(scene.radius, 3));
+  const double rate = std::fabs(scene.shear_rate);
+  const double inertial = rate * 2.0 * scene.radius / std::sqrt(pressure / density);
+  const double sign = scene.shear_rate > 0 ? 1.0 : -1.0;
+  const double mu = sign * mean("xz") / pressure;
+  out.inertial_number = inertial;
+  out.inertial_number_se = 0.5 * inertial * pressure_se / pressure;
+  out.mu = mu;
+  out.mu_se = std::hypot(error("xz") / pressure, mu * pressure_se / pressure);
+  return out;
+}
+
+// The builds that computed a point, in order, "VERSION REVISION" each, joined
+// by ';' (empty for a summary written before provenance was recorded).
+std::string builds_field(const nlohmann::json& summary) {
+  if (!summary.contains("provenance")) return "";
+  std::string out;
+  for (const nlohmann::json& b : summary["provenance"]["builds"]) {
+    out += (out.empty() ? "" : ";") + b["version"].get<std::string>() + " " + b["git_revision"].get<std::string>();
+  }
+  return out;
+}
+
 // One row per point done, from its summary.json: what the plots and fits read.
 std::string points_table(const RheologyStudy& study, const std::filesystem::path& out) {
   std::string csv =
@@ -63,7 +109,7 @@ std::string points_table(const RheologyStudy& study, const std::filesystem::path
       "C2,C2_se,N1_over_p,N2_over_p,stress_ratio,"
       "autocorrelation_time_xz_samples,band_onset_strain,q6_initial,q6_final,translational_initial,"
       "contacts_per_particle,relaxation_time_times_strain_rate,C1,C1_se,C3,C3_se,C4,C4_se,"
-      "particle_steps,wall_seconds,kernel,threads\n";
+      "particle_steps,wall_seconds,kernel,threads,inertial_number,inertial_number_se,mu,mu_se,builds\n";
   const auto field = [](const nlohmann::json& value) -> std::string {
     if (value.is_null()) return "";
     if (value.is_number()) return fmt::format("{:.10g}", value.get<double>());
@@ -149,6 +195,12 @@ std::string points_table(const RheologyStudy& study, const std::filesystem::path
         field(s["cost"]["wall_seconds"]),
         field(p["kernel"]),
         field(p["threads"])};
+    const FrictionLaw friction = friction_law(*point.scene, total);
+    row.push_back(field(friction.inertial_number));
+    row.push_back(field(friction.inertial_number_se));
+    row.push_back(field(friction.mu));
+    row.push_back(field(friction.mu_se));
+    row.push_back(builds_field(s));
     for (std::size_t k = 0; k < row.size(); ++k) csv += (k ? "," : "") + row[k];
     csv += "\n";
   }

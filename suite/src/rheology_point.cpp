@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/suite/read_file.hpp>
 #include <shearbench/suite/atomic_file.hpp>
 #include <shearbench/suite/order_parameter.hpp>
@@ -100,6 +101,25 @@ Window window_from_json(const nlohmann::json& j) {
   return w;
 }
 
+// The binary that ran one call of a point: what a result is traced back to.
+struct Build {
+  std::string version, git_revision;
+  bool operator==(const Build&) const = default;
+};
+
+Build this_build() { return {SHEARBENCH_VERSION, git_revision()}; }
+
+// Every build that contributed to a point, in order, a resume by the same
+// build not repeated.
+nlohmann::json builds_json(const std::vector<Build>& builds) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t k = 0; k < builds.size(); ++k) {
+    if (k > 0 && builds[k] == builds[k - 1]) continue;
+    out.push_back({{"version", builds[k].version}, {"git_revision", builds[k].git_revision}});
+  }
+  return out;
+}
+
 // Everything of a point besides the ShearRun, for the checkpoint's sidecar.
 struct PointRecord {
   std::uint64_t step = 0;
@@ -109,6 +129,7 @@ struct PointRecord {
   WindowAccumulator open;
   double wall_seconds = 0.0;          // over every call
   std::vector<std::string> segments;  // "kernel x threads" of each call, in order
+  std::vector<Build> builds;          // the binary of each call, in order (one per segment)
 
   [[nodiscard]] nlohmann::json to_json(const std::string& id) const {
     nlohmann::json windows_json = nlohmann::json::array();
@@ -125,7 +146,13 @@ struct PointRecord {
               {"snapshots", open.snapshots},
               {"particles", open.particles}}},
             {"wall_seconds", wall_seconds},
-            {"segments", segments}};
+            {"segments", segments},
+            {"builds", builds_of_calls()}};
+  }
+  [[nodiscard]] nlohmann::json builds_of_calls() const {
+    nlohmann::json out = nlohmann::json::array();
+    for (const Build& b : builds) out.push_back({{"version", b.version}, {"git_revision", b.git_revision}});
+    return out;
   }
   static PointRecord from_json(const nlohmann::json& j) {
     PointRecord r;
@@ -145,6 +172,14 @@ struct PointRecord {
     r.open.particles = open.at("particles").get<std::vector<std::uint64_t>>();
     r.wall_seconds = j.at("wall_seconds").get<double>();
     r.segments = j.at("segments").get<std::vector<std::string>>();
+    // Sidecars written before builds were recorded: their calls' binaries are
+    // not known, and are said to be so rather than left out.
+    if (j.contains("builds")) {
+      for (const auto& b : j.at("builds"))
+        r.builds.push_back({b.at("version").get<std::string>(), b.at("git_revision").get<std::string>()});
+    } else {
+      r.builds.assign(r.segments.size(), Build{"unknown", "unknown"});
+    }
     return r;
   }
 };
@@ -332,6 +367,8 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
   const double time_unit = scene.spring_time();
   return {
       {"point", point.id},
+      {"provenance",
+       {{"version", SHEARBENCH_VERSION}, {"git_revision", git_revision()}, {"builds", builds_json(record.builds)}}},
       {"units", fmt::format("a = {}, m = {}, T_n = {}; stress in m/(a T_n^2), tension positive; P compression positive",
                             scene.radius, scene.mass, time_unit)},
       {"parameters",
@@ -445,6 +482,7 @@ PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesyste
     return ShearRun(point.scene, initial);
   }();
   record.segments.push_back(fmt::format("{} x {}", scene.kernel, scene.threads));
+  record.builds.push_back(this_build());
   const std::uint64_t first_step = run.step();
   const double side = scene.box_side();
   PointRunInfo info;

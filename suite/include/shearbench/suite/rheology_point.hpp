@@ -15,7 +15,9 @@
 //                 xx, yy, zz, xz (tension positive), contacts per particle
 //   profiles.csv  per window and z bin: v_x mean, standard error, particle samples
 //   order.csv     per window: Q6 and the fcc (111) translational order
-//   summary.json  the analysis (its presence marks the point done)
+//   summary.json  the analysis (its presence marks the point done), with its
+//                 provenance: the version and git revision of the build that
+//                 finished it and of every build that ran part of it, in order
 // Units: the scene's (a, m, T_n); stresses tension positive unless named P.
 
 #include <atomic>
