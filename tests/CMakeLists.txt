@@ -139,6 +139,8 @@ add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
 add_test(NAME Scripts.TradeoffReportResolvesAKnownDifference
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tradeoff_report_test.py)
+add_test(NAME Scripts.TransitionReportFindsAKnownJump
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/transition_report_test.py)
 
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
 add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})
