@@ -44,7 +44,13 @@ endfunction()
 shearbench_test(reference_test SOURCES reference_test.cpp LIBS shearbench_reference)
 shearbench_test(kinetic_theory_test SOURCES kinetic_theory_test.cpp LIBS shearbench_reference)
 shearbench_test(statistics_test SOURCES statistics_test.cpp LIBS shearbench_suite)
-shearbench_test(rheology_test SOURCES rheology_test.cpp LIBS shearbench_suite)
+shearbench_test(rheology_test SOURCES rheology_test.cpp LIBS shearbench_suite shearbench_build_info
+                                                           nlohmann_json::nlohmann_json)
+target_compile_definitions(rheology_test PRIVATE SHEARBENCH_VERSION="${PROJECT_VERSION}")
+shearbench_test(rheology_table_test SOURCES rheology_table_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(rheology_table_test PRIVATE SHEARBENCH_EXECUTABLE="$<TARGET_FILE:shearbench>"
+                                                       SHEARBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(rheology_table_test shearbench)
 shearbench_test(physics_test SOURCES physics_test.cpp LIBS shearbench_physics)
 shearbench_test(packing_test SOURCES packing_test.cpp LIBS shearbench_suite)
 shearbench_test(collision_test SOURCES collision_test.cpp LIBS shearbench_kernels shearbench_suite)
@@ -142,6 +148,8 @@ add_test(NAME Scripts.TradeoffReportResolvesAKnownDifference
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tradeoff_report_test.py)
 add_test(NAME Scripts.BenchUnderLoadReportFindsTheSlowerSide
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_under_load_report_test.py)
+add_test(NAME Scripts.TransitionReportFindsAKnownJump
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/transition_report_test.py)
 
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
 add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})
