@@ -394,6 +394,7 @@ class DroppedContactKernel final : public Kernel {
   void save(SystemState& state) const override { inner_->save(state); }
   StepSample step(bool sample) override { return inner_->step(sample); }
   [[nodiscard]] KernelCounters counters() const override { return inner_->counters(); }
+  [[nodiscard]] KernelPhaseTimes phase_times() const override { return inner_->phase_times(); }
   [[nodiscard]] std::size_t grid_cells() const noexcept override { return inner_->grid_cells(); }
   [[nodiscard]] bool supports_force_only() const noexcept override { return inner_->supports_force_only(); }
   void evaluate_forces() override { inner_->evaluate_forces(); }

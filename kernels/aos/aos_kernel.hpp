@@ -71,6 +71,7 @@ class AosKernel {
   // because the last step or load() checked it at these positions.
   void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
+  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
   [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  private:
@@ -179,6 +180,7 @@ class AosKernel {
   common::RangeResults range_results_;
 
   KernelCounters counters_;
+  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 };
 
 static_assert(ContactKernel<AosKernel>);

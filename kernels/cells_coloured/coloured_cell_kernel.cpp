@@ -713,9 +713,11 @@ void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
 }
 
 // Every colour in turn, this thread's run of its bases, a barrier after each
-// colour. Called by every thread of the team.
+// colour. Called by every thread of the team. `clock` laps the pair loop and
+// each barrier wait (2 clock reads per colour when enabled).
 template <class F>
-void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch) {
+void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch,
+                                          common::PhaseClock& clock) {
   const auto& colours = grid_.colours();
   const int threads = setup_.threads;
   for (std::size_t c = 0; c < colours.size(); ++c) {
@@ -724,7 +726,9 @@ void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScrat
     for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
       process_unit<F>(rows[k], offset, scratch);
     }
+    clock.lap(&KernelPhaseTimes::pair_loop);
 #pragma omp barrier
+    clock.lap(&KernelPhaseTimes::barrier);
   }
 }
 
@@ -749,17 +753,25 @@ std::uint64_t ColouredCellKernel::finish_evaluation() {
 
 template <class F>
 StepSample ColouredCellKernel::step_with() {
+  using P = KernelPhaseTimes;
   constexpr bool Sample = F::sampled;
   const int threads = setup_.threads;
   const std::size_t blocks = block_samples_.size();
   renumber_stamps_if_needed();
 
+  // With setup_.time_phases, clock reads per step and thread: 4 (5 on the
+  // thread that runs the single) plus 2 per colour, plus 1 on a rebuild step
+  // and 1 on a sampled step, and 2 or 3 after the region. The rebuild's own
+  // barriers count as rebuild time.
 #pragma omp parallel num_threads(threads)
   {
     const int thread = omp_get_thread_num();
     ThreadScratch& scratch = threads_[static_cast<std::size_t>(thread)];
+    common::PhaseClock clock(setup_.time_phases);
     scratch.max_displacement_squared = kick_drift(range_begin(thread, threads), range_begin(thread + 1, threads));
+    clock.lap(&P::integration);
 #pragma omp barrier
+    clock.lap(&P::barrier);
 #pragma omp single
     {
       double max_squared = 0.0;
@@ -767,20 +779,27 @@ StepSample ColouredCellKernel::step_with() {
       ++step_;
       ++counters_.steps;
       stale_ = cells_may_be_stale(max_squared);
+      clock.lap(&P::integration);
     }
+    clock.lap(&P::barrier);
     const double offset = setup_.box.offset(step_, setup_.dt);  // step_ is the new step here
     if (stale_) {
       rebuild(thread, threads, offset);
       build_pairs(thread, scratch);
+      clock.lap(&P::rebuild);
     }
-    evaluate_colours<F>(thread, offset, scratch);
+    evaluate_colours<F>(thread, offset, scratch, clock);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
       for (std::ptrdiff_t b = 0; b < count; ++b) sample_block(static_cast<std::size_t>(b));
+      clock.lap(&P::sampling);  // with the wait at the loop's end
     }
+    if (clock.enabled()) scratch.phase_times = clock.times();
   }
+  common::PhaseClock clock(setup_.time_phases);
   const std::uint64_t contacts = finish_evaluation();
+  clock.lap(&P::net_forces);
 
   StepSample result;
   if constexpr (Sample) {
@@ -788,8 +807,16 @@ StepSample ColouredCellKernel::step_with() {
     // contact virial per base, in index order.
     result = block_samples_.collect(contacts);
     for (const UnitScratch& u : units_) result.contact_virial += u.sample.contact_virial;
+    clock.lap(&P::sampling);
   }
   result.contacts = contacts;
+  if (clock.enabled()) {
+    KernelPhaseTimes region;
+    for (const ThreadScratch& t : threads_) region += t.phase_times;
+    for (const KernelPhase& phase : kKernelPhases) region.*phase.seconds /= threads;
+    phase_times_ += region;
+    phase_times_ += clock.times();
+  }
   return result;
 }
 
@@ -805,7 +832,8 @@ void ColouredCellKernel::forces_with() {
 #pragma omp parallel num_threads(setup_.threads)
   {
     const int thread = omp_get_thread_num();
-    evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)]);
+    common::PhaseClock untimed(false);
+    evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)], untimed);
   }
   finish_evaluation();
 }

@@ -95,6 +95,7 @@
 #include "cells_coloured/pair_history.hpp"
 #include "common/block_samples.hpp"
 #include "common/contact_coefficients.hpp"
+#include "common/phase_clock.hpp"
 
 namespace shearbench {
 
@@ -118,6 +119,7 @@ class ColouredCellKernel {
   // because the last step or load() checked them at these positions.
   void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
+  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
   [[nodiscard]] std::size_t grid_cells() const noexcept { return grid_.cell_count(); }
 
  private:
@@ -155,6 +157,7 @@ class ColouredCellKernel {
     std::vector<std::uint32_t> cell_counts;
     std::vector<cells_coloured::HistoryEntry> overflow;  // of the history re-keying
     double max_displacement_squared = 0.0;
+    KernelPhaseTimes phase_times;  // of one step, when timed
   };
 
   static constexpr std::size_t kBlock = common::BlockSamples::kBlock;  // slots per sampling block
@@ -167,7 +170,7 @@ class ColouredCellKernel {
   template <class F>
   void forces_with();
   template <class F>
-  void evaluate_colours(int thread, double offset, ThreadScratch& scratch);
+  void evaluate_colours(int thread, double offset, ThreadScratch& scratch, common::PhaseClock& clock);
   std::uint64_t finish_evaluation();
   void renumber_stamps_if_needed();
   [[nodiscard]] bool cells_may_be_stale(double max_displacement_squared) const;
@@ -221,6 +224,7 @@ class ColouredCellKernel {
   bool stale_ = false;
 
   KernelCounters counters_;
+  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 };
 
 static_assert(ContactKernel<ColouredCellKernel>);

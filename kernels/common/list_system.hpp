@@ -126,6 +126,7 @@ class ListSystem {
   void load(const SystemState& state);
   void save(SystemState& state) const;
   [[nodiscard]] KernelCounters counters() const { return counters_; }
+  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
   [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  protected:
@@ -217,6 +218,7 @@ class ListSystem {
   std::vector<SweepScratch> sweep_scratch_;  // per thread
   RangeResults range_results_;
   KernelCounters counters_;
+  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 
  private:
   [[nodiscard]] static PairConstants run_constants(const KernelSetup& setup);

@@ -8,6 +8,13 @@
 // pair loop of its range, and after a barrier adds the forces deferred to it;
 // its particles are then final and it samples them.
 //
+// With `phases` (KernelSetup::time_phases) each thread laps a PhaseClock at
+// every phase boundary and after every barrier, and adds one more barrier at
+// the end of the region so that its wait for the slowest thread is counted
+// too; the mean over threads is added to *phases. Clock reads per step and
+// thread: 3 on one thread and 7 on T threads, plus 1 on a sampled step and
+// 1 (one thread) or up to 7 (T threads) on a rebuild step.
+//
 // The kernel's part is a Step object (a local class of its step):
 //   double kick_range(int thread);           // squared non-affine displacement, the largest
 //   bool list_may_be_stale(double largest);  // the same answer on every thread
@@ -25,47 +32,92 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/phase_clock.hpp"
+
 namespace shearbench::common {
 
 // What each thread hands the others through memory during a step.
 struct RangeResults {
   explicit RangeResults(int threads)
-      : max_displacement(static_cast<std::size_t>(threads), 0.0), contacts(static_cast<std::size_t>(threads), 0) {}
+      : max_displacement(static_cast<std::size_t>(threads), 0.0),
+        contacts(static_cast<std::size_t>(threads), 0),
+        phase_times(static_cast<std::size_t>(threads)) {}
   std::vector<double> max_displacement;  // squared
   std::vector<std::uint64_t> contacts;
+  std::vector<KernelPhaseTimes> phase_times;  // of one step, when timed
 };
 
-// A whole step; returns the contacts.
+// A whole step; returns the contacts. Adds the step's phase times to *phases
+// unless it is null.
 template <bool Sample, class Step>
-std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s) {
+std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s, KernelPhaseTimes* phases) {
+  using P = KernelPhaseTimes;
   std::uint64_t contacts = 0;
   if (threads == 1) {
-    if (s.list_may_be_stale(s.kick_range(0))) s.rebuild_serially();
+    PhaseClock clock(phases != nullptr);
+    const bool stale = s.list_may_be_stale(s.kick_range(0));
+    clock.lap(&P::integration);
+    if (stale) {
+      s.rebuild_serially();
+      clock.lap(&P::rebuild);
+    }
     contacts = s.evaluate_range(0);
-    if constexpr (Sample) s.sample_particles(0);
+    clock.lap(&P::pair_loop);
+    if constexpr (Sample) {
+      s.sample_particles(0);
+      clock.lap(&P::sampling);
+    }
+    if (phases != nullptr) *phases += clock.times();
     return contacts;
   }
 #pragma omp parallel num_threads(threads)
   {
     const int thread = omp_get_thread_num();
+    PhaseClock clock(phases != nullptr);
     results.max_displacement[static_cast<std::size_t>(thread)] = s.kick_range(thread);
+    clock.lap(&P::integration);
 #pragma omp barrier
+    clock.lap(&P::barrier);
     double max_squared = 0.0;
     for (const double d : results.max_displacement) max_squared = std::max(max_squared, d);
     if (s.list_may_be_stale(max_squared)) {
 #pragma omp single
-      s.begin_rebuild();  // implicit barrier
+      {
+        clock.lap(&P::integration);
+        s.begin_rebuild();
+        clock.lap(&P::rebuild);
+      }  // implicit barrier
+      clock.lap(&P::barrier);
       s.build_rows(thread);
+      clock.lap(&P::rebuild);
 #pragma omp barrier
+      clock.lap(&P::barrier);
 #pragma omp single
-      s.finish_rebuild();
+      {
+        s.finish_rebuild();
+        clock.lap(&P::rebuild);
+      }
+      clock.lap(&P::barrier);
     }
     results.contacts[static_cast<std::size_t>(thread)] = s.evaluate_range(thread);
+    clock.lap(&P::pair_loop);
 #pragma omp barrier
+    clock.lap(&P::barrier);
     s.apply_deferred(thread);
+    clock.lap(&P::net_forces);
     // A thread's own particles are final once its deferred forces are in.
-    if constexpr (Sample) s.sample_particles(thread);
+    if constexpr (Sample) {
+      s.sample_particles(thread);
+      clock.lap(&P::sampling);
+    }
+    if (clock.enabled()) {
+      // The wait for the slowest thread, which the region's end would hide.
+#pragma omp barrier
+      clock.lap(&P::barrier);
+      results.phase_times[static_cast<std::size_t>(thread)] = clock.times();
+    }
   }
+  if (phases != nullptr) *phases += mean_over_threads(results.phase_times.data(), threads);
   for (const std::uint64_t c : results.contacts) contacts += c;
   return contacts;
 }

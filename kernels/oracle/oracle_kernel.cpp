@@ -8,6 +8,8 @@
 #include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
+#include "common/phase_clock.hpp"
+
 namespace shearbench {
 
 OracleKernel::OracleKernel(const KernelSetup& setup) : setup_(setup), coefficients_(setup) {}
@@ -124,6 +126,8 @@ StepSample OracleKernel::step(bool sample) {
   const double dt = setup_.dt;
   const double inv_mass = 1.0 / setup_.mass;
   const std::size_t n = position_.size();
+  // Clock reads with setup_.time_phases: 3, plus 1 on a rebuild and 1 on a sampled step.
+  common::PhaseClock clock(setup_.time_phases);
 
   // Kick with the forces at t, drift with the new half-step velocity.
   for (std::size_t i = 0; i < n; ++i) {
@@ -141,7 +145,12 @@ StepSample OracleKernel::step(bool sample) {
     // The velocity jumped by the image velocity; move the affine reference with it.
     build_height_[i] -= crossings * setup_.box.side;
   }
-  if (neighbours_may_be_stale()) rebuild_neighbours(offset);
+  const bool stale = neighbours_may_be_stale();
+  clock.lap(&KernelPhaseTimes::integration);
+  if (stale) {
+    rebuild_neighbours(offset);
+    clock.lap(&KernelPhaseTimes::rebuild);
+  }
 
   StepSample result;
   if (sample) {
@@ -149,13 +158,16 @@ StepSample OracleKernel::step(bool sample) {
     result.profile_count.assign(setup_.profile_bins, 0.0);
   }
   evaluate_contacts(offset, sample ? &result : nullptr);
+  clock.lap(&KernelPhaseTimes::pair_loop);  // with the net forces and the contact virial, summed as it goes
   result.contacts = history_.size();
   if (sample) {
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 v_now = velocity_[i] + (0.5 * dt * inv_mass) * force_[i];
       add_particle_sample(result, setup_.box, setup_.mass, position_[i], v_now);
     }
+    clock.lap(&KernelPhaseTimes::sampling);
   }
+  phase_times_ += clock.times();
   return result;
 }
 

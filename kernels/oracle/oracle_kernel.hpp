@@ -36,6 +36,7 @@ class OracleKernel {
   StepSample step(bool sample);
   void evaluate_forces();
   [[nodiscard]] KernelCounters counters() const { return counters_; }
+  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
 
  private:
   using PairKey = std::pair<std::uint32_t, std::uint32_t>;
@@ -60,6 +61,7 @@ class OracleKernel {
 
   std::map<PairKey, double> history_;  // f of every pair in contact
   KernelCounters counters_;
+  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 };
 
 static_assert(ContactKernel<OracleKernel>);

@@ -8,6 +8,7 @@
 // schedule, sampling and output, and sees the particles only through the
 // canonical SystemState in load() and save(). Units: see physics/units.hpp.
 
+#include <array>
 #include <concepts>
 #include <cstdint>
 #include <stdexcept>
@@ -39,6 +40,9 @@ struct KernelSetup {
   double skin = 0.3;             // neighbour-list skin [a]; 0 rebuilds every step
   int threads = 1;               // OpenMP threads the kernel may use
   std::size_t profile_bins = 0;  // z bins of the sampled mean-velocity profile
+  // Accumulate KernelPhaseTimes: a few clock reads per step (common/phase_clock.hpp);
+  // off, each phase boundary costs one predictable branch. Never changes the physics.
+  bool time_phases = false;
 };
 
 struct KernelCounters {
@@ -46,6 +50,47 @@ struct KernelCounters {
   std::uint64_t rebuilds = 0;         // neighbour-structure rebuilds
   std::uint64_t contact_updates = 0;  // contact-law evaluations
 };
+
+// Where a kernel's steps spent their wall-clock time, in seconds, summed over
+// the steps since the kernel was constructed (as KernelCounters), all zero
+// unless KernelSetup::time_phases. Each phase is the mean over the kernel's
+// threads of the time each thread spent in it, so the phases partition a
+// step's time on every thread and their sum is at most the steps' wall time
+// (the rest is the step's untimed set-up: choosing the step's features and
+// starting the parallel region).
+struct KernelPhaseTimes {
+  double rebuild = 0.0;      // staleness-triggered rebuilds: binning, sort, list build, history carry-over
+  double pair_loop = 0.0;    // contact law and history (and the net-force sums a pair loop makes as it goes)
+  double net_forces = 0.0;   // the forces deferred across thread ranges, and serial end-of-step reductions
+  double integration = 0.0;  // kick, drift, wrap, and the displacement check of the list
+  double sampling = 0.0;     // stress and profile samples (sampled steps only)
+  double barrier = 0.0;      // waiting at the step's barriers (0 for a kernel on one thread)
+
+  [[nodiscard]] double total() const noexcept {
+    return rebuild + pair_loop + net_forces + integration + sampling + barrier;
+  }
+  KernelPhaseTimes& operator+=(const KernelPhaseTimes& other) noexcept {
+    rebuild += other.rebuild;
+    pair_loop += other.pair_loop;
+    net_forces += other.net_forces;
+    integration += other.integration;
+    sampling += other.sampling;
+    barrier += other.barrier;
+    return *this;
+  }
+};
+
+// The phases by name, in the order reports list them.
+struct KernelPhase {
+  std::string_view name;
+  double KernelPhaseTimes::*seconds;
+};
+inline constexpr std::array<KernelPhase, 6> kKernelPhases{{{"rebuild", &KernelPhaseTimes::rebuild},
+                                                           {"pair_loop", &KernelPhaseTimes::pair_loop},
+                                                           {"net_forces", &KernelPhaseTimes::net_forces},
+                                                           {"integration", &KernelPhaseTimes::integration},
+                                                           {"sampling", &KernelPhaseTimes::sampling},
+                                                           {"barrier", &KernelPhaseTimes::barrier}}};
 
 // What every kernel type provides. Kernels are plain classes (no virtual calls
 // inside a step); the registry wraps them for run-time selection.
@@ -59,6 +104,7 @@ concept ContactKernel = std::constructible_from<K, const KernelSetup&> &&
   const_kernel.save(out);                               // give it back, contacts sorted by (i, j)
   { kernel.step(sample) } -> std::same_as<StepSample>;  // sample fields filled only if asked
   { const_kernel.counters() } -> std::same_as<KernelCounters>;
+  { const_kernel.phase_times() } -> std::same_as<KernelPhaseTimes>;
 };
 
 // Whether kernel `name` can continue from `c` for a state of n particles: it
@@ -112,6 +158,8 @@ class Kernel {
   virtual void save(SystemState& state) const = 0;
   virtual StepSample step(bool sample) = 0;
   [[nodiscard]] virtual KernelCounters counters() const = 0;
+  // All zero unless the kernel was set up with time_phases.
+  [[nodiscard]] virtual KernelPhaseTimes phase_times() const = 0;
   // Cells of the kernel's neighbour grid (0 for a kernel without one), as
   // sized by the last load(): bounded by a few per particle however dilute.
   [[nodiscard]] virtual std::size_t grid_cells() const noexcept = 0;
@@ -129,6 +177,7 @@ class KernelAdapter final : public Kernel {
   void save(SystemState& state) const override { kernel_.save(state); }
   StepSample step(bool sample) override { return kernel_.step(sample); }
   [[nodiscard]] KernelCounters counters() const override { return kernel_.counters(); }
+  [[nodiscard]] KernelPhaseTimes phase_times() const override { return kernel_.phase_times(); }
   [[nodiscard]] std::size_t grid_cells() const noexcept override {
     if constexpr (requires { kernel_.grid_cells(); }) {
       return kernel_.grid_cells();
