@@ -64,6 +64,7 @@ shearbench_test(kernel_crosscheck_test SOURCES kernel_crosscheck_test.cpp LIBS s
 shearbench_test(kernel_registry_test SOURCES kernel_registry_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_race_test SOURCES kernel_race_test.cpp LIBS shearbench_kernels shearbench_suite shearbench_race_variants)
 shearbench_test(kernel_thread_count_test SOURCES kernel_thread_count_test.cpp LIBS shearbench_kernels shearbench_suite)
+shearbench_test(kernel_phase_times_test SOURCES kernel_phase_times_test.cpp LIBS shearbench_kernels shearbench_suite)
 
 # The ThreadSanitizer run's controls (tests/tsan_race_control.cpp): a pass with
 # a deliberate lost-update race, which ThreadSanitizer must report, and the

@@ -407,6 +407,35 @@ TEST(Summary, AResumeReportsThisInvocationsStepsTimeAndRateBesideTheWholeRuns) {
   EXPECT_GT(four["particle_steps_per_second"].get<double>(), 0.0) << four;
 }
 
+// summary.json (and --json) report where this invocation's kernel time went,
+// phase by phase: nonnegative seconds that sum with `other` to the wall time,
+// the matching fractions, and a pair loop that took time.
+TEST(Summary, ReportsTheKernelsPhaseTimes) {
+  Scratch scratch;
+  const Outcome run =
+      run_in(scratch.path(), "shear --n 32 --phi 0.3 --packing-sweeps 10 --quiet --steps 50 --kernel aos --out out");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const auto summary = nlohmann::json::parse(read(scratch.path() / "out" / "summary.json"));
+  ASSERT_TRUE(summary.contains("phases")) << summary;
+  const auto& phases = summary["phases"];
+  const double wall = summary["invocation_wall_seconds"].get<double>();
+  ASSERT_GT(wall, 0.0);
+  double seconds = 0.0, fraction = 0.0;
+  for (const char* name : {"rebuild", "pair_loop", "net_forces", "integration", "sampling", "barrier", "other"}) {
+    ASSERT_TRUE(phases.contains(name)) << name << ": " << phases;
+    const auto& phase = phases[name];
+    EXPECT_GE(phase["seconds"].get<double>(), 0.0) << name;
+    EXPECT_NEAR(phase["fraction"].get<double>(), phase["seconds"].get<double>() / wall, 1e-12) << name;
+    EXPECT_NEAR(phase["per_step_us"].get<double>(), 1e6 * phase["seconds"].get<double>() / 50.0, 1e-9) << name;
+    seconds += phase["seconds"].get<double>();
+    fraction += phase["fraction"].get<double>();
+  }
+  EXPECT_NEAR(seconds, wall, 1e-9 * wall + 1e-12) << phases;
+  EXPECT_NEAR(fraction, 1.0, 1e-9) << phases;
+  EXPECT_GT(phases["pair_loop"]["seconds"].get<double>(), 0.0) << phases;
+  EXPECT_GT(phases["integration"]["seconds"].get<double>(), 0.0) << phases;
+}
+
 // A dilute box's packing no longer allocates for its empty volume (10^8 cells
 // of width r0 at phi = 1e-6, N = 256): under a 1 GiB address-space limit the
 // run (oracle: no cells of its own) completes.

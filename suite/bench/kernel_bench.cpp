@@ -8,7 +8,14 @@
 // so that contacts and their histories are in steady growth, then every kernel
 // starts from the same saved state.
 //
-// Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features | --schemes]
+// With --phases, instead: phases/KERNEL/N=.../phi=.../threads=..., full steps
+// with a stress sample every 10th step and the kernel's phase timers on
+// (KernelSetup::time_phases), reporting each phase's seconds per step as the
+// counters rebuild_s, pair_loop_s, net_forces_s, integration_s, sampling_s,
+// barrier_s (per thread, the mean over threads; kernel.hpp KernelPhaseTimes).
+// The other families run with the timers off.
+//
+// Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features | --schemes | --phases]
 //                         [google benchmark flags, e.g. --benchmark_repetitions=3]
 
 #include <algorithm>
@@ -218,6 +225,74 @@ std::vector<FeatureCase> feature_cases() {
   return cases;
 }
 
+// Full steps with the phase timers on, a stress sample every kSampleEvery
+// steps; the counters are each phase's seconds per step.
+void run_phases(benchmark::State& state, const std::string& kernel, std::size_t particles, double phi, int threads) {
+  constexpr std::uint64_t kSampleEvery = 10;
+  constexpr int kRestartSteps = 1000;  // as run_kernel: stay near the prepared state
+  const SystemState& start = presheared_state(particles, phi);
+  KernelSetup setup = bench_scene(particles, phi, kernel, threads).kernel_setup();
+  setup.time_phases = true;
+  auto k = make_kernel(kernel, setup);
+  k->load(start);
+  int since_restart = 0;
+  std::uint64_t steps = 0;
+  for (auto _ : state) {
+    if (since_restart == kRestartSteps) {
+      state.PauseTiming();
+      k->load(start);  // phase times are cumulative over loads
+      since_restart = 0;
+      state.ResumeTiming();
+    }
+    k->step(++steps % kSampleEvery == 0);
+    ++since_restart;
+  }
+  const KernelPhaseTimes phases = k->phase_times();
+  using benchmark::Counter;
+  for (const KernelPhase& phase : kKernelPhases) {
+    state.counters[std::string(phase.name) + "_s"] = Counter(phases.*phase.seconds, Counter::kAvgIterations);
+  }
+  state.counters["particle_steps_per_s"] =
+      Counter(static_cast<double>(particles) * static_cast<double>(state.iterations()), Counter::kIsRate);
+  state.counters["threads"] = Counter(threads);
+}
+
+// The phases family, one benchmark per kernel, size, fraction and thread count.
+void register_phase_benchmarks(const std::vector<double>& sizes, const std::vector<double>& fractions) {
+  for (const KernelInfo& info : registered_kernels()) {
+    for (const double size : sizes) {
+      const auto particles = static_cast<std::size_t>(size);
+      if (info.name == "oracle" && particles > kOracleLimit) continue;
+      for (const double phi : fractions) {
+        for (int threads = 1; threads <= std::min(2, info.max_threads); ++threads) {
+          const std::string name = fmt::format("phases/{}/N={}/phi={}/threads={}", info.name, particles, phi, threads);
+          const std::string kernel(info.name);
+          benchmark::RegisterBenchmark(
+              name.c_str(), [=](benchmark::State& state) { run_phases(state, kernel, particles, phi, threads); })
+              ->UseRealTime()
+              ->Unit(benchmark::kMicrosecond)
+              ->MinTime(0.3);
+        }
+      }
+    }
+  }
+}
+
+// Takes --phases out of argv before Google Benchmark sees it.
+bool take_phases_flag(int& argc, char** argv) {
+  bool phases = false;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--phases") {
+      phases = true;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
+  return phases;
+}
+
 std::vector<double> parse_list(const std::string& text) {
   std::vector<double> values;
   std::stringstream stream(text);
@@ -260,6 +335,7 @@ SceneFlags take_scene_flags(int& argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace shearbench;
+  const bool phases = take_phases_flag(argc, argv);
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
@@ -300,8 +376,9 @@ int main(int argc, char** argv) {
           ->MinTime(0.3);
     }
   }
+  if (phases) register_phase_benchmarks(sizes, fractions);
   for (const KernelInfo& info : registered_kernels()) {
-    if (features || schemes) break;
+    if (features || schemes || phases) break;
     for (const double size : sizes) {
       const auto particles = static_cast<std::size_t>(size);
       if (info.name == "oracle" && particles > kOracleLimit) continue;

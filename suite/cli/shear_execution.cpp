@@ -1,10 +1,13 @@
 #include "shear_execution.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -23,6 +26,26 @@ namespace shearbench::cli {
 namespace {
 
 // A number, or null where it is not one (no averaged samples, an empty bin).
+// This invocation's kernel time by phase: seconds, the fraction of
+// invocation_wall_seconds (null without wall time) and microseconds per step
+// (null without steps). The phases leave out the harness's own work (sample
+// bookkeeping, state checks), which `other` holds.
+nlohmann::json phases_json(const ShearResult& result) {
+  const double wall = result.invocation_wall_seconds;
+  const auto steps = static_cast<double>(result.invocation_steps);
+  nlohmann::json phases = nlohmann::json::object();
+  auto add = [&](std::string_view name, double seconds) {
+    phases[std::string(name)] = {
+        {"seconds", seconds},
+        {"fraction", wall > 0.0 ? nlohmann::json(seconds / wall) : nlohmann::json(nullptr)},
+        {"per_step_us", steps > 0.0 ? nlohmann::json(1e6 * seconds / steps) : nlohmann::json(nullptr)}};
+  };
+  const KernelPhaseTimes& times = result.invocation_phase_seconds;
+  for (const KernelPhase& phase : kKernelPhases) add(phase.name, times.*phase.seconds);
+  add("other", std::max(0.0, wall - times.total()));
+  return phases;
+}
+
 nlohmann::json number_or_null(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
@@ -106,6 +129,7 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
       {"invocation_steps", result.invocation_steps},
       {"invocation_wall_seconds", result.invocation_wall_seconds},
       {"invocation_particle_steps_per_second", number_or_null(result.invocation_particle_steps_per_second)},
+      {"phases", phases_json(result)},
   };
 }
 

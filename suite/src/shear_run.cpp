@@ -106,6 +106,16 @@ namespace {
 // step's cost at most (a save copies N particles and sorts the contacts).
 constexpr std::uint64_t kFullCheckEvery = 100;
 
+// The scene's kernel set-up with its phases timed: a handful of clock reads
+// per step and thread (kernels/common/phase_clock.hpp and the kernels' step
+// comments: 3 to 7 on a plain step of the list kernels, a few more on rebuild
+// and sampled steps, 2 more per colour for cells-coloured).
+KernelSetup timed_kernel_setup(const ShearScene& scene) {
+  KernelSetup setup = scene.kernel_setup();
+  setup.time_phases = true;
+  return setup;
+}
+
 [[noreturn]] void throw_unstable(const ShearScene& scene, std::uint64_t step, const std::string& fault) {
   const double time = static_cast<double>(step) * scene.dt / scene.spring_time();
   throw UnstableRunError(fmt::format("the run went unstable at step {} (t = {:.6g} T_n, dt = {} T_n): {}", step, time,
@@ -147,7 +157,7 @@ ShearRun::ShearRun(const CheckedShearScene& checked, const SystemState& initial)
   const ShearScene& scene = *checked;
   impl_->scene = scene;
   impl_->speed_limit = fluctuation_speed_limit(scene);
-  impl_->kernel = make_kernel(scene.kernel, scene.kernel_setup());
+  impl_->kernel = make_kernel(scene.kernel, timed_kernel_setup(scene));
   impl_->kernel->load(initial);
   impl_->progress.step = initial.step;
   impl_->progress.profile_velocity_sum.assign(scene.profile_bins, 0.0);
@@ -181,7 +191,7 @@ ShearRun ShearRun::resume(const CheckedShearScene& checked, const std::filesyste
   auto impl = std::make_unique<Impl>();
   impl->scene = scene;
   impl->speed_limit = fluctuation_speed_limit(scene);
-  impl->kernel = make_kernel(scene.kernel, scene.kernel_setup());
+  impl->kernel = make_kernel(scene.kernel, timed_kernel_setup(scene));
   impl->kernel->load(saved.state);
   impl->progress = std::move(saved.progress);
   return ShearRun(std::move(impl));
@@ -316,6 +326,7 @@ ShearResult ShearRun::result() const {
       p.wall_seconds > 0.0 ? static_cast<double>(scene.particles) * static_cast<double>(p.timed_steps) / p.wall_seconds
                            : 0.0;
   result.invocation_steps = impl_->invocation_steps;
+  result.invocation_phase_seconds = impl_->kernel->phase_times();
   result.invocation_wall_seconds = impl_->invocation_wall_seconds;
   if (impl_->invocation_steps > 0 && impl_->invocation_wall_seconds > 0.0) {
     result.invocation_particle_steps_per_second = static_cast<double>(scene.particles) *

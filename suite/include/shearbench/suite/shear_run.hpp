@@ -72,6 +72,10 @@ struct ShearResult {
   double invocation_wall_seconds = 0.0;
   double invocation_particle_steps_per_second =
       NAN;  // N * invocation_steps / invocation_wall_seconds; NaN without steps
+  // Where this invocation's kernel steps spent their time (Kernel::phase_times:
+  // per phase the mean over threads, seconds); a ShearRun times its kernel's
+  // phases always.
+  KernelPhaseTimes invocation_phase_seconds;
 
   [[nodiscard]] Mat3 mean_total() const { return mean_collisional + mean_streaming; }
   [[nodiscard]] bool has_averages() const { return averaged_samples > 0; }
