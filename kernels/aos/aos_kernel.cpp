@@ -9,7 +9,6 @@
 
 #include <shearbench/kernels/step_features.hpp>
 #include <shearbench/physics/features.hpp>
-#include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 #include "common/contact_state.hpp"
@@ -111,49 +110,22 @@ std::vector<ContactRecord> AosKernel::current_contacts(bool sorted) const {
 }
 
 void AosKernel::save(SystemState& state) const {
-  const std::size_t n = particles_.size();
-  state.step = step_;
-  state.position.resize(n);
-  state.velocity.resize(n);
-  for (const Particle& p : particles_) {
-    state.position[p.id] = p.position;
-    state.velocity[p.id] = p.velocity;
-  }
-  state.contacts = current_contacts(true);
-  KernelContinuation& c = state.continuation;
-  c.kernel = name;
-  c.build_step = build_step_;
-  c.id.resize(n);
-  c.position.resize(n);
-  c.velocity.resize(n);
-  c.build_height.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    c.id[k] = particles_[k].id;
-    c.position[k] = particles_[k].position;
-    c.velocity[k] = particles_[k].velocity;
-    c.build_height[k] = particles_[k].build_height;
-  }
-  c.force = force_;
-  c.build_position = build_position_;
-  c.nonaffine_displacement = nonaffine_displacement_;
+  const auto slot = [&](std::size_t k) {
+    const Particle& p = particles_[k];
+    return common::SavedSlot{p.id, p.position, p.velocity, force_[k], nonaffine_displacement_[k], p.build_height};
+  };
+  common::save_list_state(state, name, step_, build_step_, current_contacts(true), build_position_, particles_.size(),
+                          slot);
 }
 
 void AosKernel::begin_rebuild(const std::vector<ContactRecord>& history) {
   const std::size_t n = particles_.size();
   history_.assign(n, history);
-  const std::uint32_t cell_count = cells_.cell_count();
-  cell_of_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cells_.cell_of(particles_[k].position);
-  cell_start_.assign(cell_count + 1, 0);
-  for (std::uint32_t c : cell_of_) ++cell_start_[c + 1];
-  for (std::uint32_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
   // Counting sort by cell; stable, so the members of a cell stay in storage order.
-  cell_members_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) cell_members_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
-  }
+  const auto position = [&](std::size_t k) -> const Vec3& { return particles_[k].position; };
+  common::sort_by_cell(cells_, n, position, cell_of_, cell_start_, cell_members_);
   if (options_.sort_at_rebuild) {
+    const std::uint32_t cell_count = cells_.cell_count();
     // Storage order becomes cell order: the members of a cell are contiguous.
     sorted_.resize(n);
     for (std::size_t k = 0; k < n; ++k) sorted_[k] = particles_[cell_members_[k]];
@@ -213,31 +185,17 @@ void AosKernel::build_rows(int thread, double offset) {
 
 void AosKernel::finish_rebuild(std::uint64_t step) {
   const std::size_t n = particles_.size();
-  row_start_.resize(n + 1);
-  row_start_[0] = 0;
-  std::size_t entries = 0;
-  for (int t = 0; t < setup_.threads; ++t) entries += scratch_[static_cast<std::size_t>(t)].rows.size();
-  neighbours_.resize(entries);
-  entry_row_.resize(entries);
+  const auto row_length = [&](int t) -> const auto& { return scratch_[static_cast<std::size_t>(t)].row_length; };
+  common::join_rows(n, ranges_, setup_.threads, row_length, row_start_, entry_row_);
+  neighbours_.resize(entry_row_.size());
   std::size_t at = 0;
   for (int t = 0; t < setup_.threads; ++t) {
     const Scratch& s = scratch_[static_cast<std::size_t>(t)];
     std::copy(s.rows.begin(), s.rows.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(at));
     at += s.rows.size();
-    const std::size_t first = range_begin(t);
-    for (std::size_t r = 0; r < s.row_length.size(); ++r) {
-      const std::size_t i = first + r;
-      row_start_[i + 1] = row_start_[i] + s.row_length[r];
-      std::fill(entry_row_.begin() + row_start_[i], entry_row_.begin() + row_start_[i + 1],
-                static_cast<std::uint32_t>(i));
-    }
   }
   // Pair-loop scratch for the widest sweep of rows.
-  std::size_t widest = 0;
-  for (std::size_t begin = 0; begin < n; begin += kSweep) {
-    const std::size_t end = std::min(n, begin + kSweep);
-    widest = std::max<std::size_t>(widest, row_start_[end] - row_start_[begin]);
-  }
+  const std::size_t widest = common::widest_sweep(row_start_, kSweep);
   for (Scratch& s : scratch_) {
     if (s.candidates.size() < widest + 1) s.candidates.resize(widest + 1);
     if (s.kept_slots.size() < widest + 1) s.kept_slots.resize(widest + 1);
@@ -252,22 +210,8 @@ void AosKernel::finish_rebuild(std::uint64_t step) {
   ++counters_.rebuilds;
 }
 
-void AosKernel::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
-  begin_rebuild(history);
-  for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
-  finish_rebuild(step);
-}
-
-bool AosKernel::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
-  return neighbour_list_may_be_stale_after(max_displacement_squared, step - build_step_, setup_.dt,
-                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
-}
-
 double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
-  const double dt = setup_.dt;
-  const double kick = dt * (1.0 / setup_.mass);
-  const double shear_rate = setup_.box.shear_rate;
-  const double side = setup_.box.side;
+  const auto [dt, kick, shear_rate, side] = common::kick_constants(setup_);
   double max_squared = 0.0;
   for (std::size_t i = first; i < last; ++i) {
     Particle& p = particles_[i];

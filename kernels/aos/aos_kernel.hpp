@@ -39,6 +39,7 @@
 #include "common/block_samples.hpp"
 #include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
+#include "common/list_chassis.hpp"
 #include "common/owner_ranges.hpp"
 #include "common/range_step.hpp"
 
@@ -49,7 +50,7 @@ struct AosOptions {
   bool sort_at_rebuild = true;
 };
 
-class AosKernel {
+class AosKernel : public common::ListChassis<AosKernel> {
  public:
   static constexpr std::string_view name = "aos";
   static constexpr std::string_view description =
@@ -129,15 +130,13 @@ class AosKernel {
   std::uint64_t evaluate_range(int thread, double offset);
   void apply_deferred(int thread);
   void sample_particles(int thread);
-  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const;
 
-  // A rebuild in three parts so that threads can share the middle one: bin (and
-  // sort) the particles and index the old contacts; build the rows of one
-  // thread's range; join the rows into the list.
+  // The three parts of a rebuild (list_chassis.hpp); ListChassis has
+  // list_may_be_stale and rebuild_serially.
+  friend class common::ListChassis<AosKernel>;
   void begin_rebuild(const std::vector<ContactRecord>& history);
   void build_rows(int thread, double offset);
   void finish_rebuild(std::uint64_t step);
-  void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step);
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
   void load_continuation(const SystemState& state);

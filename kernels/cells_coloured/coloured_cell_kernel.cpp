@@ -10,10 +10,10 @@
 
 #include <shearbench/kernels/step_features.hpp>
 #include <shearbench/physics/features.hpp>
-#include <shearbench/physics/list_staleness.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
 
 #include "common/contact_state.hpp"
+#include "common/list_chassis.hpp"
 #include "common/setup_check.hpp"
 
 namespace shearbench {
@@ -686,8 +686,7 @@ void ColouredCellKernel::grow_history(const std::vector<HistoryEntry>& overflow)
 }
 
 bool ColouredCellKernel::cells_may_be_stale(double max_displacement_squared) const {
-  return neighbour_list_may_be_stale_after(max_displacement_squared, step_ - build_step_, setup_.dt,
-                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
+  return common::list_may_be_stale_after(setup_, max_displacement_squared, step_ - build_step_);
 }
 
 void ColouredCellKernel::renumber_stamps_if_needed() {

@@ -1,12 +1,14 @@
 #pragma once
 // The parts of load() and save() that every neighbour-structure kernel shares:
 // the check of a state to load, slots by particle id, the net forces of the
-// loaded contacts, and the contacts and particles of a saved state.
+// loaded contacts, and the contacts and particles of a saved state (all of
+// save() for a list kernel).
 
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <shearbench/kernels/kernel.hpp>
@@ -58,6 +60,50 @@ template <class PositionOf>
 // A contact by particle ids, (lower, upper), for save().
 [[nodiscard]] inline ContactRecord contact_by_ids(std::uint32_t a, std::uint32_t b, double force) noexcept {
   return {std::min(a, b), std::max(a, b), force};
+}
+
+// One storage slot of a list kernel as save() records it.
+struct SavedSlot {
+  std::uint32_t id;
+  Vec3 position;
+  Vec3 velocity;
+  Vec3 force;  // net contact force
+  Vec3 nonaffine_displacement;
+  double build_height;
+};
+
+// save() of a list kernel (one that continues_list): the particles by id and
+// the contacts (sorted by ids), and for a resume the n slots in storage order
+// (slot(k) is slot k's SavedSlot), the build step and the build positions.
+template <class SlotOf>
+void save_list_state(SystemState& state, std::string_view kernel, std::uint64_t step, std::uint64_t build_step,
+                     std::vector<ContactRecord> contacts, const std::vector<Vec3>& build_position, std::size_t n,
+                     SlotOf&& slot) {
+  state.step = step;
+  state.position.resize(n);
+  state.velocity.resize(n);
+  state.contacts = std::move(contacts);
+  KernelContinuation& c = state.continuation;
+  c.kernel = kernel;
+  c.build_step = build_step;
+  c.id.resize(n);
+  c.position.resize(n);
+  c.velocity.resize(n);
+  c.force.resize(n);
+  c.nonaffine_displacement.resize(n);
+  c.build_height.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const SavedSlot s = slot(k);
+    state.position[s.id] = s.position;
+    state.velocity[s.id] = s.velocity;
+    c.id[k] = s.id;
+    c.position[k] = s.position;
+    c.velocity[k] = s.velocity;
+    c.force[k] = s.force;
+    c.nonaffine_displacement[k] = s.nonaffine_displacement;
+    c.build_height[k] = s.build_height;
+  }
+  c.build_position = build_position;
 }
 
 }  // namespace shearbench::common

@@ -7,8 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-#include <shearbench/physics/list_staleness.hpp>
-
 #include "common/contact_coefficients.hpp"
 #include "common/contact_state.hpp"
 #include "common/setup_check.hpp"
@@ -232,48 +230,24 @@ const std::vector<ContactRecord>& ListSystem::contacts_for_rebuild() {
 }
 
 void ListSystem::save(SystemState& state) const {
-  const std::size_t n = size();
-  state.step = step_;
-  state.position.resize(n);
-  state.velocity.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    state.position[id_[k]] = Vec3(x_[k], y_[k], z_[k]);
-    state.velocity[id_[k]] = Vec3(vx_[k], vy_[k], vz_[k]);
-  }
-  state.contacts = current_contacts(true);
-  KernelContinuation& c = state.continuation;
-  c.kernel = kernel_name_;
-  c.build_step = build_step_;
-  c.id = id_;
-  c.position.resize(n);
-  c.velocity.resize(n);
-  c.force.resize(n);
-  c.nonaffine_displacement.resize(n);
-  c.build_height.assign(build_height_.begin(), build_height_.end());
-  for (std::size_t k = 0; k < n; ++k) {
-    c.position[k] = Vec3(x_[k], y_[k], z_[k]);
-    c.velocity[k] = Vec3(vx_[k], vy_[k], vz_[k]);
-    c.force[k] = Vec3(fx_[k], fy_[k], fz_[k]);
-    c.nonaffine_displacement[k] = Vec3(dx_[k], dy_[k], dz_[k]);
-  }
-  c.build_position = build_position_;
+  const auto slot = [&](std::size_t k) {
+    return SavedSlot{id_[k],
+                     Vec3(x_[k], y_[k], z_[k]),
+                     Vec3(vx_[k], vy_[k], vz_[k]),
+                     Vec3(fx_[k], fy_[k], fz_[k]),
+                     Vec3(dx_[k], dy_[k], dz_[k]),
+                     build_height_[k]};
+  };
+  save_list_state(state, kernel_name_, step_, build_step_, current_contacts(true), build_position_, size(), slot);
 }
 
 void ListSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
   const std::size_t n = size();
   const std::uint32_t cell_count = cells_.cell_count();
-  cell_of_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cells_.cell_of(Vec3(x_[k], y_[k], z_[k]));
-  cell_start_.assign(cell_count + 1, 0);
-  for (std::uint32_t c : cell_of_) ++cell_start_[c + 1];
-  for (std::uint32_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
   // Stable counting sort by cell: storage order becomes cell order, so the
   // members of a cell are one contiguous, ascending storage range.
-  order_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) order_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
-  }
+  const auto position = [&](std::size_t k) { return Vec3(x_[k], y_[k], z_[k]); };
+  sort_by_cell(cells_, n, position, cell_of_, cell_start_, order_);
   sorted_.resize(n);
   for (AlignedVector<double>* a : {&x_, &y_, &z_, &vx_, &vy_, &vz_}) {
     for (std::size_t k = 0; k < n; ++k) sorted_[k] = (*a)[order_[k]];
@@ -382,35 +356,20 @@ void ListSystem::build_rows(int thread, double offset) {
 
 void ListSystem::finish_rebuild(std::uint64_t step) {
   const std::size_t n = size();
-  row_start_.resize(n + 1);
-  row_start_[0] = 0;
-  std::size_t entries = 0;
-  for (const RowScratch& s : row_scratch_) entries += s.partner.size();
-  partner_.resize(entries);
-  history_.resize(entries);
-  entry_row_.resize(entries);
+  const auto row_length = [&](int t) -> const auto& { return row_scratch_[static_cast<std::size_t>(t)].row_length; };
+  join_rows(n, ranges_, setup_.threads, row_length, row_start_, entry_row_);
+  partner_.resize(entry_row_.size());
+  history_.resize(entry_row_.size());
   std::size_t at = 0;
-  for (int t = 0; t < setup_.threads; ++t) {
-    const RowScratch& s = row_scratch_[static_cast<std::size_t>(t)];
+  for (const RowScratch& s : row_scratch_) {
     std::copy(s.partner.begin(), s.partner.end(), partner_.begin() + static_cast<std::ptrdiff_t>(at));
     std::copy(s.history.begin(), s.history.end(), history_.begin() + static_cast<std::ptrdiff_t>(at));
     at += s.partner.size();
-    const std::size_t first = range_begin(t);
-    for (std::size_t r = 0; r < s.row_length.size(); ++r) {
-      const std::size_t i = first + r;
-      row_start_[i + 1] = row_start_[i] + s.row_length[r];
-      std::fill(entry_row_.begin() + row_start_[i], entry_row_.begin() + row_start_[i + 1],
-                static_cast<std::uint32_t>(i));
-    }
   }
   // The rows were built in the old ranges; the new list may balance otherwise.
   split_by_work();
   // Pair-loop scratch for the widest sweep of rows.
-  std::size_t widest = 0;
-  for (std::size_t begin = 0; begin < n; begin += kSweep) {
-    const std::size_t end = std::min(n, begin + kSweep);
-    widest = std::max<std::size_t>(widest, row_start_[end] - row_start_[begin]);
-  }
+  const std::size_t widest = widest_sweep(row_start_, kSweep);
   for (SweepScratch& s : sweep_scratch_) s.reserve(widest);
   std::fill(dx_.begin(), dx_.end(), 0.0);
   std::fill(dy_.begin(), dy_.end(), 0.0);
@@ -421,22 +380,8 @@ void ListSystem::finish_rebuild(std::uint64_t step) {
   ++counters_.rebuilds;
 }
 
-void ListSystem::rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
-  begin_rebuild(history);
-  for (int t = 0; t < setup_.threads; ++t) build_rows(t, offset);
-  finish_rebuild(step);
-}
-
-bool ListSystem::list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
-  return neighbour_list_may_be_stale_after(max_displacement_squared, step - build_step_, setup_.dt,
-                                           setup_.box.shear_rate, setup_.law.contact_distance, setup_.skin);
-}
-
 double ListSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
-  const double dt = setup_.dt;
-  const double kick = dt * (1.0 / setup_.mass);
-  const double shear_rate = setup_.box.shear_rate;
-  const double side = setup_.box.side;
+  const auto [dt, kick, shear_rate, side] = kick_constants(setup_);
   double* __restrict x = x_.data();
   double* __restrict y = y_.data();
   double* __restrict z = z_.data();

@@ -44,6 +44,7 @@
 
 #include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
+#include "common/list_chassis.hpp"
 #include "common/aligned_vector.hpp"
 #include "common/block_samples.hpp"
 #include "common/owner_ranges.hpp"
@@ -114,7 +115,7 @@ struct SweepScratch {
   void reserve(std::size_t entries);
 };
 
-class ListSystem {
+class ListSystem : public ListChassis<ListSystem> {
  public:
   static constexpr std::size_t kBlock = OwnerRanges::kBlock;  // particles per thread-range and sampling block
   static constexpr std::size_t kSweep = 64;                   // rows per sweep of the pair loop; divides kBlock
@@ -143,15 +144,13 @@ class ListSystem {
   // Kick with the net forces, drift, wrap, for storage indices [first, last);
   // returns the largest squared non-affine displacement since the build.
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
-  [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const;
 
-  // A rebuild in three parts so that threads can share the middle one: bin and
-  // sort the particles and index the old contacts; build the rows of one
-  // thread's range; join the rows into the list.
+  // The three parts of a rebuild (list_chassis.hpp; the sort is always on);
+  // ListChassis has list_may_be_stale and rebuild_serially.
+  friend class ListChassis<ListSystem>;
   void begin_rebuild(const std::vector<ContactRecord>& history);
   void build_rows(int thread, double offset);
   void finish_rebuild(std::uint64_t step);
-  void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step);
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
   void load_continuation(const SystemState& state);
