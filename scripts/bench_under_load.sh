@@ -1,8 +1,9 @@
 #!/bin/bash
 # Full steps of the threaded kernels on 1 and 2 threads, alone and beside one
 # other CPU-bound process, with the program's OpenMP defaults and with the
-# user's environment overriding them to OMP_WAIT_POLICY=active (libgomp's
-# active waiting): does a second thread still pay when the machine is not idle?
+# user's environment overriding them to passive waiting after a short spin
+# (OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=10000, the other candidate): does a
+# second thread still pay when the machine is not idle?
 #
 # Usage: scripts/bench_under_load.sh --out DIR [--bench PATH] [--shearbench PATH] [--n N] [--phi PHI]
 #                                    [--rounds R] [--setting 'LABEL=VAR=VALUE ...'] [-- BENCH_ARGS...]
@@ -32,8 +33,8 @@ shearbench=build/release/suite/cli/shearbench
 n=10976
 phi=0.6
 rounds=5
-labels=(defaults active)
-assignments=("" "OMP_WAIT_POLICY=active")
+labels=(defaults passive)
+assignments=("" "OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=10000")
 bench_args=()
 while [ $# -gt 0 ]; do
   case "$1" in

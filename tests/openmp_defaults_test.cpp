@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -175,11 +177,14 @@ TEST(OpenMPDefaultsProgram, LibgompRunsWithTheDefaultsAfterExactlyOneReExecution
   const std::string display = libgomp_display("");
   EXPECT_EQ(starts(display), 2) << display;
   const std::string last = display.substr(display.rfind("OPENMP DISPLAY ENVIRONMENT BEGIN"));
-  EXPECT_NE(last.find("OMP_WAIT_POLICY = 'PASSIVE'"), std::string::npos) << last;
+  // libgomp prints the policy in capitals.
+  std::string policy = default_of("OMP_WAIT_POLICY");
+  std::transform(policy.begin(), policy.end(), policy.begin(), [](unsigned char c) { return std::toupper(c); });
+  EXPECT_NE(last.find("OMP_WAIT_POLICY = '" + policy + "'"), std::string::npos) << last;
   EXPECT_NE(last.find("GOMP_SPINCOUNT = '" + default_of("GOMP_SPINCOUNT") + "'"), std::string::npos) << last;
   EXPECT_NE(last.find("OMP_PROC_BIND = 'FALSE'"), std::string::npos) << last;
   // --version says what was used, and where it came from.
-  EXPECT_NE(last.find("OMP_WAIT_POLICY=passive (default)"), std::string::npos) << last;
+  EXPECT_NE(last.find("OMP_WAIT_POLICY=" + default_of("OMP_WAIT_POLICY") + " (default)"), std::string::npos) << last;
 }
 
 TEST(OpenMPDefaultsProgram, NoReExecutionWhenTheUserSetEverythingOrTheGuardIsThere) {

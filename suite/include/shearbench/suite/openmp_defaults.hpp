@@ -3,12 +3,18 @@
 // with by default, where the user's environment does not say otherwise, and the
 // record of what a run actually used.
 //
-// Why defaults at all: on a machine with as many cores as threads and one other
-// CPU-bound process, libgomp's own behaviour (spin about 300000 times, some
-// milliseconds, at every barrier before sleeping) makes a thread whose partner
-// has been descheduled burn its core waiting, and 2 threads run slower than 1.
-// The defaults (kOpenMPDefaults) wait briefly, then sleep, and leave the threads
-// free to move between cores.
+// Why defaults at all, and why these: measured on a 2-core machine
+// (scripts/bench_under_load.sh, full steps of every threaded kernel at N = 108
+// and 10976, three interleaved rounds) with one other CPU-bound process, 2
+// threads ran at 0.33 to 0.49 of 1 thread's rate at N = 10976 (0.04 to 0.07 at
+// N = 108) with passive waiting after a short spin (OMP_WAIT_POLICY=passive,
+// GOMP_SPINCOUNT=10000), 0.26 to 0.39 (0.08 to 0.16) with libgomp's unset
+// policy (300000 spins, then sleep) and 0.59 to 0.83 (0.13 to 0.27) with active
+// waiting: a thread that sleeps at a barrier gives its core to the other
+// process and waits a scheduler slice to get it back, at every step. Alone, the
+// three did not differ beyond the noise. Active waiting is the least bad; no
+// setting kept 2 threads at 1 thread's rate under load (results/README.md).
+// When more threads than cores run, libgomp itself cuts an active spin to 1000.
 //
 // How: libgomp reads its environment once, when it is loaded, before main()
 // runs, so setting a variable in main is too late. apply_openmp_defaults(),
@@ -41,12 +47,12 @@ struct OpenMPDefault {
 
 // The program's defaults: the single place where their values are chosen.
 inline constexpr std::array<OpenMPDefault, 3> kOpenMPDefaults{{
-    {"OMP_WAIT_POLICY", "passive",
-     "a thread with nothing to do sleeps after its short spin (GOMP_SPINCOUNT) instead of spinning for libgomp's "
-     "default of about 300000 iterations, which under load burns the core a descheduled partner needs"},
-    {"GOMP_SPINCOUNT", "10000",
-     "spins before sleeping at a barrier: far longer than a barrier's wait when both threads run (so an idle "
-     "machine keeps its speed), far shorter than a time slice lost to another process"},
+    {"OMP_WAIT_POLICY", "active",
+     "a thread waiting at a barrier keeps its core: under load, one that sleeps loses it to the other process for a "
+     "time slice at every step (measured: the slowest of the settings tried)"},
+    {"GOMP_SPINCOUNT", "30000000000",
+     "libgomp's own spin count for active waiting, stated so that the record shows it (libgomp lowers it to 1000 by "
+     "itself when more threads than cores run)"},
     {"OMP_PROC_BIND", "false",
      "threads are not bound to cores, so the scheduler can move one away from a core another process is using"},
 }};
