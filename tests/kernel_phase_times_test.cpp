@@ -6,7 +6,6 @@
 // Units: a = 1, m = 1, K = 1 (T_n = 1).
 
 #include <chrono>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -16,6 +15,7 @@
 #include <shearbench/suite/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
+#include "support/sheared_box.hpp"
 
 namespace shearbench {
 namespace {
@@ -23,31 +23,11 @@ namespace {
 constexpr int kSteps = 60;  // a few rebuilds with the skin below
 constexpr int kSampleEvery = 5;
 
-struct Prepared {
-  KernelSetup setup;
-  SystemState state;
-};
+using Prepared = test::ShearedBox;
 
-// A sheared random packing at phi = 0.6 with velocity fluctuations: contacts
-// from the first step and list rebuilds within kSteps.
-Prepared sheared_box() {
-  ShearScene scene;
-  scene.particles = 500;
-  scene.volume_fraction = 0.6;
-  scene.law = {1.0, 1.0 / 0.3, 2.0};
-  scene.shear_rate = 0.05;
-  scene.dt = 0.02;
-  scene.packing_sweeps = 20;
-  scene.seed = 7;
-  scene.skin = 0.3;
-  scene.profile_bins = 4;
-  Prepared p{scene.kernel_setup(), initial_shear_state(validate(scene))};
-  p.setup.law.contact_distance = 2.06;
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> fluctuation(0.0, 0.05);
-  for (Vec3& v : p.state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
-  return p;
-}
+// The test box with coated spheres: contacts from the first step and list
+// rebuilds within kSteps.
+Prepared sheared_box() { return test::sheared_box(500, 0.3, 2.06); }
 
 struct StepsRun {
   SystemState state;

@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -21,6 +20,7 @@
 #include <shearbench/suite/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
+#include "support/sheared_box.hpp"
 
 namespace shearbench {
 namespace {
@@ -32,29 +32,12 @@ struct BoxCase {
   int steps;                // enough for two rebuilds at least
 };
 
-struct Prepared {
-  KernelSetup setup;
-  SystemState state;
-};
+using Prepared = test::ShearedBox;
 
-// A sheared random packing at phi = 0.6 with velocity fluctuations, at a time
-// far from zero (a Lees-Edwards offset that is an arbitrary fraction of L).
+// The test box at a time far from zero (a Lees-Edwards offset that is an
+// arbitrary fraction of L).
 Prepared sheared_box(const BoxCase& c) {
-  ShearScene scene;
-  scene.particles = c.particles;
-  scene.volume_fraction = 0.6;
-  scene.law = {1.0, 1.0 / 0.3, 2.0};
-  scene.shear_rate = 0.05;
-  scene.dt = 0.02;
-  scene.packing_sweeps = 20;
-  scene.seed = 7;
-  scene.skin = c.skin;
-  scene.profile_bins = 4;
-  Prepared p{scene.kernel_setup(), initial_shear_state(validate(scene))};
-  p.setup.law.contact_distance = c.contact_distance;
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> fluctuation(0.0, 0.05);
-  for (Vec3& v : p.state.velocity) v += Vec3(fluctuation(rng), fluctuation(rng), fluctuation(rng));
+  Prepared p = test::sheared_box(c.particles, c.skin, c.contact_distance);
   p.state.step = 54321;
   return p;
 }
