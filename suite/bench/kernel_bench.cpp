@@ -163,7 +163,10 @@ void run_feature(benchmark::State& state, const FeatureCase& c) {
   scene.model = c.model;
   scene.shear_rate = c.shear_rate;
   scene.skin = c.skin;
-  scene.steps = std::numeric_limits<std::uint64_t>::max() / 2;
+  // More steps than any benchmark run takes, yet a bound: the harness keeps
+  // every stress sample, and its memory check refuses an unbounded run.
+  constexpr std::uint64_t kStepBound = 10'000'000;
+  scene.steps = kStepBound;
   scene.sample_every = c.sample_every;
   SystemState start = presheared_state(c.particles, phi);
   if (c.shear_rate < kShearRate) {
@@ -192,6 +195,7 @@ void run_feature(benchmark::State& state, const FeatureCase& c) {
   } else {
     ShearRun run(validate(scene), start);
     for (auto _ : state) run.advance(run.step() + 1);
+    if (run.step() >= kStepBound) state.SkipWithError("the run reached its step bound: the last steps did nothing");
   }
   state.counters["particle_steps_per_s"] = benchmark::Counter(
       static_cast<double>(c.particles) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
