@@ -69,4 +69,11 @@ gnuplot -e "dir='results/rheology/paper'" scripts/plot/rheology.gp
 "$shearbench" rheology suite/studies/tradeoff.toml --jobs 2
 /usr/bin/python3 scripts/tradeoff_report.py results/rheology/tradeoff \
   "$("$shearbench" --version | sed -n 's/^git revision /git /p')" >/dev/null
+# Where a full step's time goes: each kernel's phases (rebuild, pair loop, net
+# forces, integration, sampling, barrier wait) at the two benchmark sizes.
+build/release/suite/bench/shearbench_bench --phases --sizes=10976,108000 --fractions=0.6 --benchmark_repetitions=3 \
+  --benchmark_enable_random_interleaving=true --benchmark_out=results/phases.json.tmp --benchmark_out_format=json
+python3 scripts/bench_stamp.py results/phases.json.tmp
+mv results/phases.json.tmp results/phases.json
+python3 scripts/phase_report.py results/phases.json results
 echo "main job: results/ holds the files listed in results/README.md"

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Where a full step's time goes, per kernel, size and thread count.
+
+Usage: scripts/phase_report.py PHASES.json OUT_DIR
+
+Reads the `phases/KERNEL/N=.../phi=.../threads=...` benchmarks of
+`shearbench_bench --phases` (full steps with the kernels' phase timers on, a
+stress sample every 10 steps; counters: each phase's seconds per step, mean over
+the threads; kernels/include/shearbench/kernels/kernel.hpp defines the phases)
+and writes OUT_DIR/phases.md and OUT_DIR/phases.csv: per row the step time
+(N / particle-steps per second), each phase in microseconds per step and as a
+fraction of the step, and the rest (the step's time outside the timed phases:
+the parallel region's start and end, the harness's loop). Medians over the
+repetitions.
+"""
+import json
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_report import atomic_write  # noqa: E402
+from bench_stats import iteration_values, machine_lines  # noqa: E402
+
+PHASES = ("rebuild", "pair_loop", "net_forces", "integration", "sampling", "barrier")
+
+
+def rows_of(data):
+    rate = iteration_values(data, "particle_steps_per_s")
+    phase = {p: iteration_values(data, f"{p}_s") for p in PHASES}
+    rows = []
+    for name, rates in rate.items():
+        parts = name.split("/")
+        if parts[0] != "phases":
+            continue
+        fields = dict(part.split("=", 1) for part in parts[2:] if "=" in part)
+        n = int(fields["N"])
+        step_us = n / statistics.median(rates) * 1e6
+        per_phase = {p: statistics.median(phase[p][name]) * 1e6 for p in PHASES}
+        rest = step_us - sum(per_phase.values())
+        rows.append((parts[1], n, fields["phi"], int(fields["threads"]), step_us, per_phase, rest))
+    rows.sort(key=lambda r: (r[1], r[3], r[0]))
+    return rows
+
+
+def main(source, out_dir):
+    with open(source) as f:
+        data = json.load(f)
+    rows = rows_of(data)
+    if not rows:
+        raise SystemExit(f"{source}: no phases/ benchmark (run shearbench_bench --phases)")
+    header = ["kernel", "N", "phi", "threads", "step_us"] + [f"{p}_us" for p in PHASES] + ["rest_us"]
+    csv_lines = [",".join(header)]
+    md = ["# Where a full step's time goes", ""] + machine_lines(data.get("context", {})) + [
+        "",
+        "Full steps with the phase timers on (`shearbench_bench --phases`), a stress sample every 10 steps; each "
+        "phase is the mean over the threads of the time each spent in it, in microseconds per step and as a share "
+        "of the step (medians over the repetitions); `rest` is the step's time outside the timed phases.",
+        "",
+        "| kernel | N | phi | threads | step (us) | " + " | ".join(PHASES) + " | rest |",
+        "|---|---|---|---|---|" + "---|" * (len(PHASES) + 1),
+    ]
+    for kernel, n, phi, threads, step_us, per_phase, rest in rows:
+        csv_lines.append(",".join([kernel, str(n), phi, str(threads), f"{step_us:.4g}"] +
+                                  [f"{per_phase[p]:.4g}" for p in PHASES] + [f"{rest:.4g}"]))
+        cells = [f"{per_phase[p]:.3g} ({per_phase[p] / step_us:.0%})" for p in PHASES]
+        md.append(f"| {kernel} | {n} | {phi} | {threads} | {step_us:.4g} | " + " | ".join(cells) +
+                  f" | {rest:.3g} ({rest / step_us:.0%}) |")
+    atomic_write(os.path.join(out_dir, "phases.csv"), "\n".join(csv_lines) + "\n")
+    atomic_write(os.path.join(out_dir, "phases.md"), "\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])
