@@ -64,7 +64,7 @@ struct KernelPhaseTimes {
   double net_forces = 0.0;   // the forces deferred across thread ranges, and serial end-of-step reductions
   double integration = 0.0;  // kick, drift, wrap, and the displacement check of the list
   double sampling = 0.0;     // stress and profile samples (sampled steps only)
-  double barrier = 0.0;      // waiting at the step's barriers (0 for a kernel on one thread)
+  double barrier = 0.0;      // waiting at the step's barriers (on one thread 0, or cells-coloured's colour barriers)
 
   [[nodiscard]] double total() const noexcept {
     return rebuild + pair_loop + net_forces + integration + sampling + barrier;
