@@ -351,10 +351,16 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
 
 }  // namespace
 
+// Flattened: every call inside is inlined, the library's simd helpers
+// included. Left to its inlining budget GCC keeps some of those (the concat of
+// a 16-lane gather, masked assignments) out of line in the float form, and
+// each call costs a vzeroupper and a round trip of the live vectors through
+// the stack.
 template <class Real>
 template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
-std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const ParticleView& p, const ListView& list,
-                                                std::uint32_t begin, std::uint32_t end, SweepScratch& s) {
+[[gnu::flatten]] std::uint32_t ExplicitSimdPairs<Real>::evaluate(const PairConstants& k, const ParticleView& p,
+                                                                 const ListView& list, std::uint32_t begin,
+                                                                 std::uint32_t end, SweepScratch& s) {
   const std::uint32_t n = end - begin;
   const std::uint32_t* row = list.row + begin;
   const std::uint32_t* partner = list.partner + begin;
