@@ -74,6 +74,9 @@ shearbench_test(kernel_registry_test SOURCES kernel_registry_test.cpp LIBS shear
 shearbench_test(kernel_race_test SOURCES kernel_race_test.cpp LIBS shearbench_kernels shearbench_suite shearbench_race_variants)
 shearbench_test(kernel_thread_count_test SOURCES kernel_thread_count_test.cpp LIBS shearbench_kernels shearbench_suite)
 shearbench_test(kernel_phase_times_test SOURCES kernel_phase_times_test.cpp LIBS shearbench_kernels shearbench_suite)
+# A kernel-internal part (kernels/common/), tested on its own.
+shearbench_test(cell_sort_test SOURCES cell_sort_test.cpp LIBS shearbench_kernels)
+target_include_directories(cell_sort_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
 
 # The ThreadSanitizer run's controls (tests/tsan_race_control.cpp): a pass with
 # a deliberate lost-update race, which ThreadSanitizer must report, and the

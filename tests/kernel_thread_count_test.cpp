@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -105,6 +106,52 @@ TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThr
     if (info.thread_invariant && info.max_threads >= 2) claimed.insert(std::string(info.name));
   }
   EXPECT_EQ(tested, claimed);
+}
+
+TEST(KernelThreadCounts, ParallelRebuildGivesTheSerialStorageOrderListAndBuildReferences) {
+  // The kernels whose rebuild is ListChassis's parts (kernels/common/list_chassis.hpp):
+  // on 1 thread each part runs for one slice, on T threads the threads run
+  // them for T slices together. Rebuilt at every step (skin 0), the whole
+  // continuation after each step (storage order by id, build positions and
+  // heights, summed forces) must be the 1-thread run's, bitwise. N = 1372:
+  // six blocks, so that four threads' ranges and slices are all non-empty.
+  const Prepared p = sheared_box({1372, 0.0, 2.06, 0});
+  constexpr int kSteps = 6;
+  for (const std::string_view name : {"aos", "soa", "simd", "simd-float"}) {
+    SCOPED_TRACE(std::string(name));
+    std::vector<SystemState> one(kSteps + 1);
+    KernelSetup setup = p.setup;
+    setup.threads = 1;
+    {
+      auto kernel = make_kernel(name, setup);
+      kernel->load(p.state);
+      kernel->save(one[0]);
+      for (int s = 1; s <= kSteps; ++s) {
+        (void)kernel->step(s % 2 == 0);
+        kernel->save(one[static_cast<std::size_t>(s)]);
+      }
+      EXPECT_EQ(kernel->counters().rebuilds, kSteps + 1u);
+      EXPECT_GT(one[kSteps].contacts.size(), 0u);
+      EXPECT_EQ(one[kSteps].continuation.kernel, name);
+    }
+    for (int threads = 2; threads <= 4; ++threads) {
+      SCOPED_TRACE(std::to_string(threads) + " threads against 1");
+      setup.threads = threads;
+      auto kernel = make_kernel(name, setup);
+      kernel->load(p.state);
+      SystemState state;
+      for (int s = 1; s <= kSteps; ++s) {
+        (void)kernel->step(s % 2 == 0);
+        kernel->save(state);
+        SCOPED_TRACE("step " + std::to_string(s));
+        const SystemState& expected = one[static_cast<std::size_t>(s)];
+        EXPECT_EQ(state.continuation.id, expected.continuation.id);
+        EXPECT_EQ(state.continuation.build_position, expected.continuation.build_position);
+        EXPECT_EQ(state.continuation, expected.continuation);
+        EXPECT_EQ(state.contacts, expected.contacts);
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -58,6 +58,7 @@ void AosKernel::load(const SystemState& state) {
   build_position_.assign(n, Vec3::Zero());
   block_samples_.resize(n);
   row_start_.clear();
+  cell_members_.resize(n);
   split_ranges();
   if (common::continues_list(state.continuation, name, n)) {
     load_continuation(state);
@@ -119,25 +120,28 @@ void AosKernel::save(SystemState& state) const {
                           slot);
 }
 
-void AosKernel::begin_rebuild(const std::vector<ContactRecord>& history) {
-  const std::size_t n = particles_.size();
-  history_.assign(n, history);
-  // Counting sort by cell; stable, so the members of a cell stay in storage order.
-  const auto position = [&](std::size_t k) -> const Vec3& { return particles_[k].position; };
-  common::sort_by_cell(cells_, n, position, cell_of_, cell_start_, cell_members_);
-  if (options_.sort_at_rebuild) {
-    const std::uint32_t cell_count = cells_.cell_count();
-    // Storage order becomes cell order: the members of a cell are contiguous.
-    sorted_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) sorted_[k] = particles_[cell_members_[k]];
-    particles_.swap(sorted_);
-    for (std::uint32_t c = 0; c < cell_count; ++c) {
-      for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-        cell_of_[k] = c;
-        cell_members_[k] = k;
-      }
-    }
+void AosKernel::swap_spares() {
+  if (!options_.sort_at_rebuild) return;
+  // The arrays the move reads become the spares, whose storage it writes.
+  sorted_.resize(particles_.size());
+  particles_.swap(sorted_);
+  cell_of_.swap(spare_cell_of_);
+}
+
+void AosKernel::move_particles(int thread) {
+  if (!options_.sort_at_rebuild) {
+    // The particles stay; the members of each cell are listed in storage order.
+    cell_sort_.scatter(thread, cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t /*cell*/) {
+      cell_members_[to] = static_cast<std::uint32_t>(k);
+    });
+    return;
   }
+  // Storage order becomes cell order: the members of a cell are contiguous.
+  cell_sort_.scatter(thread, spare_cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t cell) {
+    particles_[to] = sorted_[k];
+    cell_of_[to] = cell;
+    cell_members_[to] = to;
+  });
 }
 
 void AosKernel::build_rows(int thread, double offset) {
@@ -177,34 +181,33 @@ void AosKernel::build_rows(int thread, double offset) {
     for (std::uint32_t m = 0; m < found; ++m) {
       const std::uint32_t j = row[m];
       const std::uint32_t id_j = particles_[j].id;
-      const double* force = history_.find(std::min(id_i, id_j), std::max(id_i, id_j));
+      const double* force = old_contacts_.find(
+          id_i, id_j, row_start_.data(), [&](std::uint32_t e) { return neighbours_[e].partner; },
+          [&](std::uint32_t e) { return neighbours_[e].in_contact ? &neighbours_[e].force : nullptr; });
       scratch.rows.push_back({j, force ? 1u : 0u, force ? *force : 0.0});
     }
     scratch.row_length[i - first] = found;
   }
 }
 
-void AosKernel::finish_rebuild(std::uint64_t step) {
-  const std::size_t n = particles_.size();
-  const auto row_length = [&](int t) -> const auto& { return scratch_[static_cast<std::size_t>(t)].row_length; };
-  common::join_rows(n, ranges_, setup_.threads, row_length, row_start_, entry_row_);
-  neighbours_.resize(entry_row_.size());
-  std::size_t at = 0;
-  for (int t = 0; t < setup_.threads; ++t) {
-    const Scratch& s = scratch_[static_cast<std::size_t>(t)];
-    std::copy(s.rows.begin(), s.rows.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(at));
-    at += s.rows.size();
+void AosKernel::join_entries(int thread, std::size_t first_entry) {
+  const Scratch& s = scratch_[static_cast<std::size_t>(thread)];
+  std::copy(s.rows.begin(), s.rows.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(first_entry));
+  // The build references of the range's particles.
+  const std::size_t first = range_begin(thread), last = range_end(thread);
+  for (std::size_t k = first; k < last; ++k) {
+    nonaffine_displacement_[k].setZero();
+    particles_[k].build_height = particles_[k].position.z();
+    build_position_[k] = particles_[k].position;
   }
+}
+
+void AosKernel::finish_rebuild(std::uint64_t step) {
   // Pair-loop scratch for the widest sweep of rows.
   const std::size_t widest = common::widest_sweep(row_start_, kSweep);
   for (Scratch& s : scratch_) {
     if (s.candidates.size() < widest + 1) s.candidates.resize(widest + 1);
     if (s.kept_slots.size() < widest + 1) s.kept_slots.resize(widest + 1);
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    nonaffine_displacement_[k].setZero();
-    particles_[k].build_height = particles_[k].position.z();
-    build_position_[k] = particles_[k].position;
   }
   split_ranges();
   build_step_ = step;
@@ -404,19 +407,13 @@ struct AosKernel::RangeStep {
   AosKernel& kernel;
   double offset;
   std::uint64_t next_step;
-  std::vector<ContactRecord> history;  // of the list being replaced
 
   double kick_range(int thread) {
     return kernel.kick_drift_wrap(kernel.range_begin(thread), kernel.range_end(thread), offset);
   }
   bool list_may_be_stale(double largest) { return kernel.list_may_be_stale(largest, next_step); }
-  void rebuild_serially() { kernel.rebuild_serially(offset, kernel.current_contacts(false), next_step); }
-  void begin_rebuild() {
-    history = kernel.current_contacts(false);
-    kernel.begin_rebuild(history);
-  }
-  void build_rows(int thread) { kernel.build_rows(thread, offset); }
-  void finish_rebuild() { kernel.finish_rebuild(next_step); }
+  void rebuild_serially() { kernel.rebuild_serially(offset, next_step); }
+  void rebuild_part(int part, int thread) { kernel.rebuild_part(part, thread, offset, next_step); }
   std::uint64_t evaluate_range(int thread) { return kernel.evaluate_range<F>(thread, offset); }
   void apply_deferred(int thread) { kernel.apply_deferred(thread); }
   void sample_particles(int thread) { kernel.sample_particles(thread); }
@@ -426,7 +423,7 @@ template <class F>
 StepSample AosKernel::step_with() {
   constexpr bool Sample = F::sampled;
   const std::uint64_t next_step = step_ + 1;
-  RangeStep<F> range_step{*this, setup_.box.offset(next_step, setup_.dt), next_step, {}};
+  RangeStep<F> range_step{*this, setup_.box.offset(next_step, setup_.dt), next_step};
   if constexpr (Sample) block_samples_.reset();
   const std::uint64_t contacts = common::step_owner_ranges<Sample>(setup_.threads, range_results_, range_step,
                                                                    setup_.time_phases ? &phase_times_ : nullptr);
@@ -449,7 +446,7 @@ StepSample AosKernel::step_with() {
 
 template <class F>
 void AosKernel::forces_with() {
-  RangeStep<F> range_step{*this, setup_.box.offset(step_, setup_.dt), step_, {}};
+  RangeStep<F> range_step{*this, setup_.box.offset(step_, setup_.dt), step_};
   counters_.contact_updates += common::forces_owner_ranges(setup_.threads, range_results_, range_step);
 }
 

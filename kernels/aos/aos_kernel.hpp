@@ -11,8 +11,8 @@
 // ids travel with them, so save() returns the state indexed by the original ids.
 //
 // History. Each entry carries the pair's force and an in-contact flag. A rebuild
-// looks every new pair up by its particle ids among the contacts of the old list
-// (aos/history_index.hpp), so neither the re-sort nor a change of which particle
+// looks every new pair up by its particle ids in the old list
+// (common/old_contacts.hpp), so neither the re-sort nor a change of which particle
 // owns the entry can lose or alter f.
 //
 // Threads and races. The contributions to a particle's net force are summed in
@@ -37,7 +37,6 @@
 
 #include "common/contact_coefficients.hpp"
 #include "common/block_samples.hpp"
-#include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
 #include "common/list_chassis.hpp"
 #include "common/owner_ranges.hpp"
@@ -132,11 +131,20 @@ class AosKernel : public common::ListChassis<AosKernel> {
   void apply_deferred(int thread);
   void sample_particles(int thread);
 
-  // The three parts of a rebuild (list_chassis.hpp); ListChassis has
-  // list_may_be_stale and rebuild_serially.
+  // The layout's parts of a rebuild (list_chassis.hpp); ListChassis has the
+  // rest, list_may_be_stale and rebuild_serially.
   friend class common::ListChassis<AosKernel>;
-  void begin_rebuild(const std::vector<ContactRecord>& history);
+  [[nodiscard]] std::size_t size() const noexcept { return particles_.size(); }
+  [[nodiscard]] const Vec3& position_of(std::size_t k) const noexcept { return particles_[k].position; }
+  [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return particles_[k].id; }
+  void swap_spares();
+  void move_particles(int thread);
   void build_rows(int thread, double offset);
+  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int thread) const {
+    return scratch_[static_cast<std::size_t>(thread)].row_length;
+  }
+  void resize_entries(std::size_t entries) { neighbours_.resize(entries); }
+  void join_entries(int thread, std::size_t first_entry);
   void finish_rebuild(std::uint64_t step);
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
@@ -167,11 +175,8 @@ class AosKernel : public common::ListChassis<AosKernel> {
   std::uint64_t build_step_ = 0;
 
   // Scratch reused between rebuilds and steps.
-  common::HistoryIndex history_;
-  std::vector<std::uint32_t> cell_of_;
-  std::vector<std::uint32_t> cell_start_;
-  std::vector<std::uint32_t> cell_members_;
-  std::vector<Particle> sorted_;
+  std::vector<std::uint32_t> cell_members_;  // storage slots in cell order
+  std::vector<Particle> sorted_;             // the particles before the move into cell order
   common::DeferredForces deferred_;
   common::BlockSamples block_samples_;
   common::OwnerRanges ranges_;

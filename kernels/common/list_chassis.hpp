@@ -1,19 +1,42 @@
 #pragma once
 // The parts of a Verlet half-list kernel that do not depend on how it stores
 // its particles, written once for `aos` (array of structs) and ListSystem
-// (struct of arrays: soa, simd, simd-float): the staleness test, the serial
-// rebuild, the binning of a rebuild, the join of rows built per thread range,
-// the scratch size of the pair loop and what the kick reads of the setup.
+// (struct of arrays: soa, simd, simd-float): the staleness test, the rebuild
+// (its parts, run by the threads of a step together or by one thread), the
+// scratch size of the pair loop and what the kick reads of the setup.
 // Units: physics/units.hpp.
 //
-// The layout is the kernel's. Besides the members setup_ (its KernelSetup)
-// and build_step_ (the step of the last list build), a kernel built on
-// ListChassis has the three parts of a rebuild, so that threads can share the
-// middle one:
-//   void begin_rebuild(const std::vector<ContactRecord>& history);  // serial: bin (and sort) the
-//                                                                   // particles, index the old contacts
-//   void build_rows(int thread, double offset);  // the rows of one thread's range
-//   void finish_rebuild(std::uint64_t step);     // serial: join the rows into the list
+// A rebuild is kRebuildParts parts; every thread runs part p (for its slice or
+// range) before any runs part p + 1 (range_step.hpp puts a barrier between
+// them; rebuild_serially runs each part for every thread in turn):
+//   0 count:  the cell of each particle of the thread's slice (CellSort) and
+//             the old storage slot of each of its ids (OldContacts);
+//   1 place:  the thread's share of the prefix over (cell, slice); thread 0
+//             swaps the particle arrays with their spares;
+//   2 move:   the slice's particles from the spares into cell order;
+//   3 rows:   the rows of the thread's range, with the history carried over
+//             from the old list (or from a loaded state's contacts);
+//   4 size:   one thread: where each range's entries start, the list's size;
+//   5 join:   the range's row starts, entry rows and entries, and its
+//             particles' build references;
+//   6 finish: one thread: the split of the next ranges, the pair loop's
+//             scratch.
+// The cell order, the list and its history are those of the serial rebuild
+// for any thread count.
+//
+// The layout is the kernel's. Besides setup_ (its KernelSetup), cells_,
+// ranges_, row_start_ and entry_row_ (the CSR row starts and the row of each
+// entry), a kernel built on ListChassis has
+//   std::size_t size() const;                  // particles
+//   Vec3 position_of(std::size_t k) const;     // of storage slot k
+//   std::uint32_t id_of(std::size_t k) const;
+//   void swap_spares();                        // part 1 (thread 0)
+//   void move_particles(int thread);           // part 2, with cell_sort_.scatter
+//   void build_rows(int thread, double offset);  // part 3
+//   const std::vector<std::uint32_t>& row_lengths(int thread) const;  // of its range, after part 3
+//   void resize_entries(std::size_t entries);  // part 4
+//   void join_entries(int thread, std::size_t first_entry);  // part 5
+//   void finish_rebuild(std::uint64_t step);   // part 6
 // and makes ListChassis<itself> a friend, which calls them.
 
 #include <algorithm>
@@ -23,7 +46,9 @@
 #include <shearbench/kernels/kernel.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 
+#include "common/cell_sort.hpp"
 #include "common/lees_edwards_cells.hpp"
+#include "common/old_contacts.hpp"
 #include "common/owner_ranges.hpp"
 
 namespace shearbench::common {
@@ -49,45 +74,6 @@ struct KickConstants {
   return {setup.dt, setup.dt * (1.0 / setup.mass), setup.box.shear_rate, setup.box.side};
 }
 
-// Bins the n storage slots (position(k) of slot k) into the cells: cell_of[k],
-// cell_start (size cells + 1, the CSR starts of the cells) and order, a stable
-// counting sort by cell: order[cell_start[c]], ... are the slots of cell c in
-// ascending storage order.
-template <class PositionOf>
-void sort_by_cell(const LeesEdwardsCells& cells, std::size_t n, PositionOf&& position,
-                  std::vector<std::uint32_t>& cell_of, std::vector<std::uint32_t>& cell_start,
-                  std::vector<std::uint32_t>& order) {
-  const std::uint32_t cell_count = cells.cell_count();
-  cell_of.resize(n);
-  for (std::size_t k = 0; k < n; ++k) cell_of[k] = cells.cell_of(position(k));
-  cell_start.assign(cell_count + 1, 0);
-  for (std::uint32_t c : cell_of) ++cell_start[c + 1];
-  for (std::uint32_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
-  order.resize(n);
-  std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-  for (std::size_t k = 0; k < n; ++k) order[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
-}
-
-// The CSR row starts (size n + 1) of a list whose rows were built per thread
-// range, and the row of every entry: row_length(t)[r] is the length of row
-// ranges.begin(t) + r. The threads' ranges cover [0, n) in order, so the
-// entries are the threads' rows concatenated in thread order.
-template <class RowLengths, class EntryRows>
-void join_rows(std::size_t n, const OwnerRanges& ranges, int threads, RowLengths&& row_length,
-               std::vector<std::uint32_t>& row_start, EntryRows& entry_row) {
-  row_start.resize(n + 1);
-  row_start[0] = 0;
-  for (int t = 0; t < threads; ++t) {
-    const std::vector<std::uint32_t>& lengths = row_length(t);
-    const std::size_t first = ranges.begin(t);
-    for (std::size_t r = 0; r < lengths.size(); ++r) row_start[first + r + 1] = row_start[first + r] + lengths[r];
-  }
-  entry_row.resize(row_start[n]);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::fill(entry_row.begin() + row_start[i], entry_row.begin() + row_start[i + 1], static_cast<std::uint32_t>(i));
-  }
-}
-
 // The most list entries in one sweep of `sweep` rows (sweeps start at
 // multiples of it): what the pair loop's per-sweep scratch must hold.
 [[nodiscard]] inline std::size_t widest_sweep(const std::vector<std::uint32_t>& row_start, std::size_t sweep) {
@@ -100,17 +86,72 @@ void join_rows(std::size_t n, const OwnerRanges& ranges, int threads, RowLengths
   return widest;
 }
 
+inline constexpr int kRebuildParts = 7;
+
 // The members a list kernel shares through its own (see the top of the file).
 template <class Kernel>
 class ListChassis {
  protected:
-  // A whole rebuild on the calling thread, the ranges' rows in thread order:
-  // the same list as the threads build together.
+  // A whole rebuild on the calling thread from a loaded state's contacts
+  // (at load: sizes the rebuild's scratch for the kernel's particles).
   void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
     Kernel& kernel = static_cast<Kernel&>(*this);
-    kernel.begin_rebuild(history);
-    for (int t = 0; t < kernel.setup_.threads; ++t) kernel.build_rows(t, offset);
-    kernel.finish_rebuild(step);
+    const std::size_t n = kernel.size();
+    cell_sort_.resize(kernel.setup_.threads, n, kernel.cells_.cell_count());
+    cell_of_.resize(n);
+    spare_cell_of_.resize(n);
+    cell_start_.resize(kernel.cells_.cell_count() + 1);
+    entry_start_.resize(static_cast<std::size_t>(kernel.setup_.threads) + 1);
+    old_contacts_.use_records(n, history);
+    rebuild_serially(offset, step);
+  }
+
+  // A whole rebuild on the calling thread from the current list: each part
+  // for every thread in turn, the same list as the threads build together.
+  void rebuild_serially(double offset, std::uint64_t step) {
+    const int threads = static_cast<Kernel&>(*this).setup_.threads;
+    for (int part = 0; part < kRebuildParts; ++part) {
+      for (int t = 0; t < threads; ++t) rebuild_part(part, t, offset, step);
+    }
+  }
+
+  // Part `part` of a rebuild (the top of the file) for `thread`.
+  void rebuild_part(int part, int thread, double offset, std::uint64_t step) {
+    Kernel& kernel = static_cast<Kernel&>(*this);
+    switch (part) {
+      case 0: {
+        cell_sort_.count(
+            thread, kernel.cells_, [&](std::size_t k) { return kernel.position_of(k); }, cell_of_.data());
+        const std::size_t end = cell_sort_.slice_end(thread);
+        for (std::size_t k = cell_sort_.slice_begin(thread); k < end; ++k) {
+          old_contacts_.record_slot(k, kernel.id_of(k));
+        }
+        break;
+      }
+      case 1:
+        cell_sort_.place(thread, cell_start_.data());
+        if (thread == 0) kernel.swap_spares();
+        break;
+      case 2:
+        kernel.move_particles(thread);
+        break;
+      case 3:
+        kernel.build_rows(thread, offset);
+        break;
+      case 4:
+        if (thread == 0) size_list();
+        break;
+      case 5:
+        join_rows(thread);
+        break;
+      default:
+        if (thread == 0) {
+          kernel.finish_rebuild(step);
+          // The next rebuild reads this list.
+          old_contacts_.use_list(kernel.size());
+        }
+        break;
+    }
   }
 
   // Whether the list built at build_step_ may miss a contact at `step`.
@@ -118,6 +159,51 @@ class ListChassis {
     const Kernel& kernel = static_cast<const Kernel&>(*this);
     return list_may_be_stale_after(kernel.setup_, max_displacement_squared, step - kernel.build_step_);
   }
-};
 
+  CellSort cell_sort_;
+  OldContacts old_contacts_;
+  std::vector<std::uint32_t> cell_of_;        // cell of each storage slot
+  std::vector<std::uint32_t> spare_cell_of_;  // the binning's, while the particles move
+  std::vector<std::uint32_t> cell_start_;     // CSR over cells: the storage range of each cell
+
+ private:
+  // Part 4: the entries of the threads' ranges in thread order (the ranges
+  // cover [0, n) in order), so that each range's start is a prefix over the
+  // threads' entry counts.
+  void size_list() {
+    Kernel& kernel = static_cast<Kernel&>(*this);
+    const int threads = kernel.setup_.threads;
+    std::size_t at = 0;
+    for (int t = 0; t < threads; ++t) {
+      entry_start_[static_cast<std::size_t>(t)] = at;
+      for (const std::uint32_t length : kernel.row_lengths(t)) at += length;
+    }
+    entry_start_[static_cast<std::size_t>(threads)] = at;
+    kernel.row_start_.resize(kernel.size() + 1);
+    kernel.entry_row_.resize(at);
+    kernel.resize_entries(at);
+  }
+
+  // Part 5: the CSR row starts and entry rows of thread's range, then the
+  // kernel's entries and build references.
+  void join_rows(int thread) {
+    Kernel& kernel = static_cast<Kernel&>(*this);
+    const std::size_t first = kernel.ranges_.begin(thread);
+    const std::size_t first_entry = entry_start_[static_cast<std::size_t>(thread)];
+    const std::vector<std::uint32_t>& lengths = kernel.row_lengths(thread);
+    std::uint32_t* const row_start = kernel.row_start_.data();
+    auto* const entry_row = kernel.entry_row_.data();
+    if (thread == 0) row_start[0] = 0;
+    auto at = static_cast<std::uint32_t>(first_entry);
+    for (std::size_t r = 0; r < lengths.size(); ++r) {
+      const auto row = static_cast<std::uint32_t>(first + r);
+      std::fill(entry_row + at, entry_row + at + lengths[r], row);
+      at += lengths[r];
+      row_start[first + r + 1] = at;
+    }
+    kernel.join_entries(thread, first_entry);
+  }
+
+  std::vector<std::size_t> entry_start_;  // per thread range, and the total
+};
 }  // namespace shearbench::common

@@ -68,10 +68,8 @@ struct ListKernel<Pairs, Traits>::RangeStep {
     return largest;
   }
   bool list_may_be_stale(double largest) { return kernel.list_may_be_stale(largest, next_step); }
-  void rebuild_serially() { kernel.rebuild_serially(offset, kernel.contacts_for_rebuild(), next_step); }
-  void begin_rebuild() { kernel.begin_rebuild(kernel.contacts_for_rebuild()); }
-  void build_rows(int thread) { kernel.build_rows(thread, offset); }
-  void finish_rebuild() { kernel.finish_rebuild(next_step); }
+  void rebuild_serially() { kernel.rebuild_serially(offset, next_step); }
+  void rebuild_part(int part, int thread) { kernel.rebuild_part(part, thread, offset, next_step); }
   std::uint64_t evaluate_range(int thread) {
     if (kernel.setup_.threads == 1) return kernel.template evaluate_range<F>(0, constants);
     const double start = omp_get_wtime();

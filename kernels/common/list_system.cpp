@@ -207,26 +207,16 @@ void ListSystem::load_continuation(const SystemState& state) {
   }
 }
 
-void ListSystem::collect_contacts(std::vector<ContactRecord>& out) const {
-  out.clear();  // keeps its capacity between rebuilds
+std::vector<ContactRecord> ListSystem::current_contacts(bool sorted) const {
+  std::vector<ContactRecord> contacts;
   const std::size_t entries = history_.size();
   for (std::size_t e = 0; e < entries; ++e) {
     const double f = history_[e];
     if (std::isnan(f)) continue;
-    out.push_back(contact_by_ids(id_[entry_row_[e]], id_[partner_[e]], f));
+    contacts.push_back(contact_by_ids(id_[entry_row_[e]], id_[partner_[e]], f));
   }
-}
-
-std::vector<ContactRecord> ListSystem::current_contacts(bool sorted) const {
-  std::vector<ContactRecord> contacts;
-  collect_contacts(contacts);
   if (sorted) std::sort(contacts.begin(), contacts.end());
   return contacts;
-}
-
-const std::vector<ContactRecord>& ListSystem::contacts_for_rebuild() {
-  collect_contacts(rebuild_contacts_);
-  return rebuild_contacts_;
 }
 
 void ListSystem::save(SystemState& state) const {
@@ -241,28 +231,40 @@ void ListSystem::save(SystemState& state) const {
   save_list_state(state, kernel_name_, step_, build_step_, current_contacts(true), build_position_, size(), slot);
 }
 
-void ListSystem::begin_rebuild(const std::vector<ContactRecord>& history) {
+void ListSystem::swap_spares() {
+  // The arrays the move reads become the spares, whose storage it writes.
   const std::size_t n = size();
-  const std::uint32_t cell_count = cells_.cell_count();
-  // Stable counting sort by cell: storage order becomes cell order, so the
-  // members of a cell are one contiguous, ascending storage range.
-  const auto position = [&](std::size_t k) { return Vec3(x_[k], y_[k], z_[k]); };
-  sort_by_cell(cells_, n, position, cell_of_, cell_start_, order_);
-  sorted_.resize(n);
-  for (AlignedVector<double>* a : {&x_, &y_, &z_, &vx_, &vy_, &vz_}) {
-    for (std::size_t k = 0; k < n; ++k) sorted_[k] = (*a)[order_[k]];
-    a->swap(sorted_);
+  const std::array<AlignedVector<double>*, 6> arrays = {&x_, &y_, &z_, &vx_, &vy_, &vz_};
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    spare_[a].resize(n);
+    arrays[a]->swap(spare_[a]);
   }
-  sorted_id_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) sorted_id_[k] = id_[order_[k]];
-  id_.swap(sorted_id_);
-  for (std::uint32_t c = 0; c < cell_count; ++c) {
-    std::fill(cell_of_.begin() + cell_start_[c], cell_of_.begin() + cell_start_[c + 1], c);
-  }
-  // The net forces are consumed by the kick before any rebuild and recomputed
-  // after it; they need no re-ordering.
+  spare_id_.resize(n);
+  id_.swap(spare_id_);
+  cell_of_.swap(spare_cell_of_);
+}
 
-  old_contacts_.assign(n, history);
+void ListSystem::move_particles(int thread) {
+  // Storage order becomes cell order, so the members of a cell are one
+  // contiguous, ascending storage range. The net forces are consumed by the
+  // kick before any rebuild and recomputed after it; they need no re-ordering.
+  const double* const x = spare_[0].data();
+  const double* const y = spare_[1].data();
+  const double* const z = spare_[2].data();
+  const double* const vx = spare_[3].data();
+  const double* const vy = spare_[4].data();
+  const double* const vz = spare_[5].data();
+  const std::uint32_t* const id = spare_id_.data();
+  cell_sort_.scatter(thread, spare_cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t cell) {
+    x_[to] = x[k];
+    y_[to] = y[k];
+    z_[to] = z[k];
+    vx_[to] = vx[k];
+    vy_[to] = vy[k];
+    vz_[to] = vz[k];
+    id_[to] = id[k];
+    cell_of_[to] = cell;
+  });
 }
 
 void ListSystem::build_rows(int thread, double offset) {
@@ -346,7 +348,9 @@ void ListSystem::build_rows(int thread, double offset) {
     for (std::uint32_t m = 0; m < found; ++m) {
       const std::uint32_t j = scratch.found[m];
       const std::uint32_t id_j = id_[j];
-      const double* force = old_contacts_.find(std::min(id_i, id_j), std::max(id_i, id_j));
+      const double* force = old_contacts_.find(
+          id_i, id_j, row_start_.data(), [&](std::uint32_t e) { return partner_[e]; },
+          [&](std::uint32_t e) { return std::isnan(history_[e]) ? nullptr : &history_[e]; });
       scratch.partner.push_back(j);
       scratch.history.push_back(force ? *force : kNotInContact);
     }
@@ -354,28 +358,30 @@ void ListSystem::build_rows(int thread, double offset) {
   }
 }
 
+void ListSystem::resize_entries(std::size_t entries) {
+  partner_.resize(entries);
+  history_.resize(entries);
+}
+
+void ListSystem::join_entries(int thread, std::size_t first_entry) {
+  const RowScratch& s = row_scratch_[static_cast<std::size_t>(thread)];
+  std::copy(s.partner.begin(), s.partner.end(), partner_.begin() + static_cast<std::ptrdiff_t>(first_entry));
+  std::copy(s.history.begin(), s.history.end(), history_.begin() + static_cast<std::ptrdiff_t>(first_entry));
+  // The build references of the range's particles.
+  const std::size_t first = range_begin(thread), last = range_end(thread);
+  std::fill(dx_.begin() + first, dx_.begin() + last, 0.0);
+  std::fill(dy_.begin() + first, dy_.begin() + last, 0.0);
+  std::fill(dz_.begin() + first, dz_.begin() + last, 0.0);
+  std::copy(z_.begin() + first, z_.begin() + last, build_height_.begin() + first);
+  for (std::size_t k = first; k < last; ++k) build_position_[k] = Vec3(x_[k], y_[k], z_[k]);
+}
+
 void ListSystem::finish_rebuild(std::uint64_t step) {
-  const std::size_t n = size();
-  const auto row_length = [&](int t) -> const auto& { return row_scratch_[static_cast<std::size_t>(t)].row_length; };
-  join_rows(n, ranges_, setup_.threads, row_length, row_start_, entry_row_);
-  partner_.resize(entry_row_.size());
-  history_.resize(entry_row_.size());
-  std::size_t at = 0;
-  for (const RowScratch& s : row_scratch_) {
-    std::copy(s.partner.begin(), s.partner.end(), partner_.begin() + static_cast<std::ptrdiff_t>(at));
-    std::copy(s.history.begin(), s.history.end(), history_.begin() + static_cast<std::ptrdiff_t>(at));
-    at += s.partner.size();
-  }
   // The rows were built in the old ranges; the new list may balance otherwise.
   split_by_work();
   // Pair-loop scratch for the widest sweep of rows.
   const std::size_t widest = widest_sweep(row_start_, kSweep);
   for (SweepScratch& s : sweep_scratch_) s.reserve(widest);
-  std::fill(dx_.begin(), dx_.end(), 0.0);
-  std::fill(dy_.begin(), dy_.end(), 0.0);
-  std::fill(dz_.begin(), dz_.end(), 0.0);
-  std::copy(z_.begin(), z_.end(), build_height_.begin());
-  for (std::size_t k = 0; k < n; ++k) build_position_[k] = Vec3(x_[k], y_[k], z_[k]);
   build_step_ = step;
   ++counters_.rebuilds;
 }

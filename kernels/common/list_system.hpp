@@ -20,9 +20,9 @@
 // History. One double per list entry, parallel to the list: the pair's force f
 // at the last evaluation, or NaN when the pair was not in contact (a new contact
 // starts from f = 0 and counts only the approach after first touch, as in
-// ContactUpdate). A rebuild looks every new pair up by particle ids among the
-// contacts of the old list (aos/history_index.hpp), so neither the re-sort nor a
-// change of which particle owns the entry can lose or alter f.
+// ContactUpdate). A rebuild looks every new pair up by particle ids in the old
+// list (old_contacts.hpp), so neither the re-sort nor a change of which
+// particle owns the entry can lose or alter f.
 //
 // Threads and races: the aos kernel's scheme (aos/aos_kernel.hpp), which makes
 // the result bitwise identical for any thread count. Each thread owns a
@@ -42,7 +42,6 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "common/history_index.hpp"
 #include "common/lees_edwards_cells.hpp"
 #include "common/list_chassis.hpp"
 #include "common/aligned_vector.hpp"
@@ -146,11 +145,19 @@ class ListSystem : public ListChassis<ListSystem> {
   // returns the largest squared non-affine displacement since the build.
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
 
-  // The three parts of a rebuild (list_chassis.hpp; the sort is always on);
-  // ListChassis has list_may_be_stale and rebuild_serially.
+  // The layout's parts of a rebuild (list_chassis.hpp; the sort is always
+  // on); ListChassis has the rest, list_may_be_stale and rebuild_serially.
   friend class ListChassis<ListSystem>;
-  void begin_rebuild(const std::vector<ContactRecord>& history);
+  [[nodiscard]] Vec3 position_of(std::size_t k) const noexcept { return Vec3(x_[k], y_[k], z_[k]); }
+  [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return id_[k]; }
+  void swap_spares();
+  void move_particles(int thread);
   void build_rows(int thread, double offset);
+  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int thread) const {
+    return row_scratch_[static_cast<std::size_t>(thread)].row_length;
+  }
+  void resize_entries(std::size_t entries);
+  void join_entries(int thread, std::size_t first_entry);
   void finish_rebuild(std::uint64_t step);
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
@@ -170,9 +177,6 @@ class ListSystem : public ListChassis<ListSystem> {
 
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
-  // The same, unsorted, into a vector kept for the next rebuild.
-  [[nodiscard]] const std::vector<ContactRecord>& contacts_for_rebuild();
-  void collect_contacts(std::vector<ContactRecord>& out) const;
 
   // Thread t owns the rows [range_begin(t), range_end(t)): whole blocks, so
   // that every sampling block has one owner and the sweeps (multiples of
@@ -249,14 +253,10 @@ class ListSystem : public ListChassis<ListSystem> {
   std::vector<std::uint32_t> stencil_start_;
   std::vector<CellRun> stencil_runs_;
 
-  // Rebuild scratch, reused.
-  std::vector<ContactRecord> rebuild_contacts_;
-  common::HistoryIndex old_contacts_;
-  std::vector<std::uint32_t> cell_of_;
-  std::vector<std::uint32_t> cell_start_;
-  std::vector<std::uint32_t> order_;
-  AlignedVector<double> sorted_;
-  std::vector<std::uint32_t> sorted_id_;
+  // Rebuild scratch, reused: the particles' arrays before the move into cell
+  // order (x, y, z, vx, vy, vz), and the rows of each thread.
+  std::array<AlignedVector<double>, 6> spare_;
+  std::vector<std::uint32_t> spare_id_;
   std::vector<RowScratch> row_scratch_;  // per thread
 };
 

@@ -3,25 +3,24 @@
 // `aos` and the list kernels. On one thread: kick, drift and wrap, a rebuild if
 // the list may be stale, the pair loop, the samples. On T threads the same in
 // one parallel region: each thread kicks its range, every thread reaches the
-// same staleness decision from the same numbers (a rebuild's serial parts run
-// on one thread, the rows of each range on their owner), each thread runs the
-// pair loop of its range, and after a barrier adds the forces deferred to it;
-// its particles are then final and it samples them.
+// same staleness decision from the same numbers, a rebuild runs as the
+// chassis's parts (list_chassis.hpp) on every thread with a barrier after
+// each, each thread runs the pair loop of its range, and after a barrier adds
+// the forces deferred to it; its particles are then final and it samples them.
 //
 // With `phases` (KernelSetup::time_phases) each thread laps a PhaseClock at
 // every phase boundary and after every barrier, and adds one more barrier at
 // the end of the region so that its wait for the slowest thread is counted
-// too; the mean over threads is added to *phases. Clock reads per step and
+// too; the mean over threads is added to *phases. A rebuild's parts count as
+// rebuild and the barriers between them as barrier. Clock reads per step and
 // thread: 3 on one thread and 7 on T threads, plus 1 on a sampled step and
-// 1 (one thread) or up to 7 (T threads) on a rebuild step.
+// 1 (one thread) or 2 per rebuild part (T threads) on a rebuild step.
 //
 // The kernel's part is a Step object (a local class of its step):
 //   double kick_range(int thread);           // squared non-affine displacement, the largest
 //   bool list_may_be_stale(double largest);  // the same answer on every thread
 //   void rebuild_serially();
-//   void begin_rebuild();                    // serial: sort, old contacts
-//   void build_rows(int thread);
-//   void finish_rebuild();                   // serial: join the rows
+//   void rebuild_part(int part, int thread);  // part < kRebuildParts (list_chassis.hpp)
 //   std::uint64_t evaluate_range(int thread);  // pair loop and net forces; the contacts
 //   void apply_deferred(int thread);
 //   void sample_particles(int thread);       // when Sample
@@ -32,6 +31,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/list_chassis.hpp"
 #include "common/phase_clock.hpp"
 
 namespace shearbench::common {
@@ -81,23 +81,12 @@ std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s, Ker
     double max_squared = 0.0;
     for (const double d : results.max_displacement) max_squared = std::max(max_squared, d);
     if (s.list_may_be_stale(max_squared)) {
-#pragma omp single
-      {
-        clock.lap(&P::integration);
-        s.begin_rebuild();
+      for (int part = 0; part < kRebuildParts; ++part) {
+        s.rebuild_part(part, thread);
         clock.lap(&P::rebuild);
-      }  // implicit barrier
-      clock.lap(&P::barrier);
-      s.build_rows(thread);
-      clock.lap(&P::rebuild);
 #pragma omp barrier
-      clock.lap(&P::barrier);
-#pragma omp single
-      {
-        s.finish_rebuild();
-        clock.lap(&P::rebuild);
+        clock.lap(&P::barrier);
       }
-      clock.lap(&P::barrier);
     }
     results.contacts[static_cast<std::size_t>(thread)] = s.evaluate_range(thread);
     clock.lap(&P::pair_loop);
