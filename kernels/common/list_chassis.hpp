@@ -9,7 +9,7 @@
 // A rebuild is kRebuildParts parts; every thread runs part p (for its slice or
 // range) before any runs part p + 1 (range_step.hpp puts a barrier between
 // them; rebuild_serially runs each part for every thread in turn):
-//   0 count:  the cell of each particle of the thread's slice (CellSort) and
+//   0 bin:    the cell of each particle of the thread's slice (CellSort) and
 //             the old storage slot of each of its ids (OldContacts);
 //   1 place:  the thread's share of the prefix over (cell, slice); thread 0
 //             swaps the particle arrays with their spares;
@@ -24,9 +24,10 @@
 // The cell order, the list and its history are those of the serial rebuild
 // for any thread count.
 //
-// The layout is the kernel's. Besides setup_ (its KernelSetup), cells_,
-// ranges_, row_start_ and entry_row_ (the CSR row starts and the row of each
-// entry), a kernel built on ListChassis has
+// The layout is the kernel's. Besides setup_ (its KernelSetup), build_step_
+// (the step of the last build), cells_, ranges_, row_start_ and entry_row_
+// (the CSR row starts and the row of each entry), a kernel built on
+// ListChassis has
 //   std::size_t size() const;                  // particles
 //   Vec3 position_of(std::size_t k) const;     // of storage slot k
 //   std::uint32_t id_of(std::size_t k) const;
@@ -86,6 +87,7 @@ struct KickConstants {
   return widest;
 }
 
+// The parts of a rebuild (the top of the file).
 inline constexpr int kRebuildParts = 7;
 
 // The members a list kernel shares through its own (see the top of the file).
