@@ -151,6 +151,10 @@ add_test(NAME Scripts.BenchUnderLoadReportFindsTheSlowerSide
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_under_load_report_test.py)
 add_test(NAME Scripts.TransitionReportFindsAKnownJump
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/transition_report_test.py)
+add_test(NAME Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/lammps_observables_test.py
+                 $<TARGET_FILE:shearbench>)
+set_tests_properties(Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics PROPERTIES TIMEOUT 300)
 
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
 add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})
