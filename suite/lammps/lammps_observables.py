@@ -4,8 +4,8 @@ one large sheared box: the steady-state mean stresses, each with a blocking stan
 error, compared in combined standard errors.
 
     python3 suite/lammps/lammps_observables.py [--build build/release] [--n 108000]
-        [--phi 0.5] [--ratio 0.3] [--shear-rate 0.1] [--dt 0.02] [--steps 10000]
-        [--sample-every 10] [--seed 1] [--kernel cells-coloured] [--threads 2]
+        [--phi 0.5] [--ratio 0.3] [--shear-rate 0.1] [--dt 0.04] [--steps 5000]
+        [--sample-every 10] [--seed 1] [--kernel simd] [--threads 2]
         [--ranks 2] [--keep DIR] [--out results/lammps_observables.json]
     python3 suite/lammps/lammps_observables.py --from DIR [--out ...]   # analyse a kept DIR again
 
@@ -47,6 +47,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -515,9 +516,9 @@ def verdict(rows):
         return "They agree: every observable within 2 combined standard errors."
     return (f"Outside 2 combined standard errors: {', '.join(disagreeing)} (largest |z| "
             f"{max(abs(r['z']) for r in rows):.2f}). The observables are not independent (the parts sum to the "
-            f"totals, the dimensionless forms are the totals rescaled); of the {len(independent)} total stresses "
-            f"{sum(not r['agree_within_2_se'] for r in independent)} lie outside; at 2 se about one in twenty "
-            "independent comparisons does by chance.")
+            f"totals, the dimensionless forms are the totals rescaled); of the four total stress components and "
+            f"the pressure, {sum(not r['agree_within_2_se'] for r in independent)} lie outside; at 2 se about one "
+            "in twenty independent comparisons does by chance.")
 
 
 def analyse(folder, out):
@@ -558,13 +559,13 @@ def main():
     parser.add_argument("--phi", type=float, default=0.5, help="volume fraction, in (0, 0.74048]")
     parser.add_argument("--ratio", type=float, default=0.3, help="T_n/T_r, > 0 (the series model's dashpot)")
     parser.add_argument("--shear-rate", type=float, default=0.1, help="gamma T_n, nonzero")
-    parser.add_argument("--dt", type=float, default=0.02, help="dt / T_n, > 0")
-    parser.add_argument("--steps", type=int, default=10000)
+    parser.add_argument("--dt", type=float, default=0.04, help="dt / T_n, > 0")
+    parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--sample-every", type=int, default=10, help="steps between stress samples, >= 1")
     parser.add_argument("--skin", type=float, default=0.4, help="neighbour skin / a")
     parser.add_argument("--seed", type=int, default=1, help="packing seed")
     parser.add_argument("--packing-sweeps", type=int, default=100)
-    parser.add_argument("--kernel", default="cells-coloured", help="the suite's kernel (`shearbench kernels`)")
+    parser.add_argument("--kernel", default="simd", help="the suite's kernel (`shearbench kernels`)")
     parser.add_argument("--threads", type=int, default=2, help="the suite's OpenMP threads, >= 1")
     parser.add_argument("--ranks", type=int, default=2, help="LAMMPS's MPI ranks, >= 1")
     parser.add_argument("--keep", help="keep the runs' raw files in this new folder (for --from)")
@@ -612,6 +613,8 @@ def main():
     if args.kernel not in [line.split()[0] for line in kernels.splitlines() if line.split()]:
         fail(f"--kernel {args.kernel!r} is not a registered kernel (`shearbench kernels`)")
 
+    # A stop (SIGTERM) still removes the runs' folder: the finally below runs.
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     folder = tempfile.mkdtemp(prefix="lammps_observables_")
     try:
         record = {"scene": scene_of(args), "git_revision": git_revision(shearbench)}
