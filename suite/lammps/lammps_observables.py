@@ -305,10 +305,32 @@ def compare_engines(lammps, suite, scene):
         "samples": len(window), "sample_every_steps": steps[1] - steps[0] if len(steps) > 1 else None,
         "samples_total": len(steps),
     }
+    window_info["stationarity"] = {
+        "rule": "each engine's window split in halves: z = (second - first) / sqrt(se_first^2 + se_second^2), "
+                "blocking errors; |z| >= 2 is a drift, the window is then not a steady state",
+        **{name: {label: half_drift(function, [data[k] for k in window])
+                  for label, function in (("sigma_xz", lambda c, s: c[xz] + s[xz]),
+                                          ("pressure", lambda c, s: -sum(c[:3]) / 3.0 - sum(s[:3]) / 3.0),
+                                          ("sigma_xz (streaming)", lambda c, s: s[xz]))}
+           for name, data in (("lammps", lammps), ("suite", suite))}}
     tracking = trajectory_tracking(steps, shear["lammps"], shear["suite"], first)
     tracking["strain_of_first_steps"] = {key: None if tracking[key] is None else strain_of(tracking[key])
                                          for key in ("first_step_apart_1e-6", "first_step_apart_0.1")}
     return window_info, tracking, rows
+
+
+def half_drift(function, samples):
+    """The two halves of the window, each with its blocking error, and their difference in
+    combined errors: a steady state gives |z| < 2 but for chance."""
+    half = len(samples) // 2
+    first = estimate_mean([function(*x) for x in samples[:half]])
+    second = estimate_mean([function(*x) for x in samples[half:]])
+    combined = math.hypot(first["standard_error"], second["standard_error"])
+    difference = second["mean"] - first["mean"]
+    return {"first_half_mean": first["mean"], "first_half_standard_error": first["standard_error"],
+            "second_half_mean": second["mean"], "second_half_standard_error": second["standard_error"],
+            "z": difference / combined if combined > 0.0 else 0.0,
+            "converged": first["converged"] and second["converged"]}
 
 
 def correlation(x, y):
@@ -473,6 +495,7 @@ def markdown(report):
         f"- Steady window: {w['rule']}. MSER cut at step {w['mser_cut_step']['lammps']} (LAMMPS) and "
         f"{w['mser_cut_step']['suite']} (suite); averaged over steps {w['from_step']} to {w['to_step']} "
         f"(strain {w['from_strain']:.4g} to {w['to_strain']:.4g}), {w['samples']} samples a side.",
+        f"- Stationarity (window halves, second - first, in combined errors): {stationarity_sentence(w)}",
         f"- Errors: {report['statistics']}.",
         f"- Trajectories: {tracking_sentence(report['trajectories'])}",
         "",
@@ -495,6 +518,20 @@ def markdown(report):
     lines += ["", f"{agreeing} of {len(rows)} observables agree within 2 combined standard errors. "
               f"{report['verdict']}", ""]
     return "\n".join(lines)
+
+
+def stationarity_sentence(window):
+    parts = []
+    for engine in ("lammps", "suite"):
+        drift = window["stationarity"][engine]
+        parts.append(f"{'LAMMPS' if engine == 'lammps' else 'suite'} " + ", ".join(
+            f"{name} {d['first_half_mean']:.5g} -> {d['second_half_mean']:.5g} (z = {d['z']:+.1f})"
+            for name, d in drift.items()))
+    drifting = [f"{engine} {name}" for engine in ("lammps", "suite")
+                for name, d in window["stationarity"][engine].items() if abs(d["z"]) >= 2.0]
+    verdict = (f"drift (|z| >= 2) in {', '.join(drifting)}: the window is not a steady state" if drifting
+               else "no drift beyond 2 combined errors")
+    return "; ".join(parts) + f"; {verdict}."
 
 
 def tracking_sentence(t):

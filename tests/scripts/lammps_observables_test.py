@@ -7,7 +7,7 @@ back with the suite's sign convention on both sides; the blocking error matches 
 exact one; the transient is cut and both sides averaged over the same steps; z is the
 difference over the combined error; a known offset on one component is found in exactly the
 observables that contain it; runs that share their first half are reported as tracking until
-the step where they part; bad input exits with status 2 and writes nothing. And the port of the
+the step where they part; a slow drift is found between the window's halves; bad input exits with status 2 and writes nothing. And the port of the
 suite's statistics gives, on a small rheology point's series.csv, the numbers of that point's
 summary.json (argument: the shearbench program)."""
 
@@ -48,7 +48,7 @@ def ar1(rng, n, sigma):
     return out
 
 
-def synthetic_run(seed, offset=None):
+def synthetic_run(seed, offset=None, ramp=0.0):
     """{step: (sigma_c[6], sigma_s[6])}: AR(1) noise about the means, plus a transient that decays
     over the first TRANSIENT samples (the stresses start at zero). offset = (part, component, value)."""
     rng = random.Random(seed)
@@ -64,6 +64,7 @@ def synthetic_run(seed, offset=None):
             rows.append([m * (1.0 - start) + noise[part][c][k] for c, m in enumerate(means)])
         if offset:
             rows[offset[0]][offset[1]] += offset[2]
+        rows[0][4] += ramp * k / SAMPLES  # a slow drift of the collisional sigma_xz
         samples[(k + 1) * EVERY] = (rows[0], rows[1])
     return samples
 
@@ -152,6 +153,10 @@ def check_independent_runs():
     paired = rows["sigma_xz"]["paired"]["standard_error"] / rows["sigma_xz"]["combined_standard_error"]
     assert 0.7 < paired < 1.3, paired
     assert "sigma_xx (collisional)" in report["verdict"] and "| sigma_xx (collisional) |" in md, report["verdict"]
+    # Stationary series: no drift between the window's halves.
+    for engine in ("lammps", "suite"):
+        for name, drift in window["stationarity"][engine].items():
+            assert abs(drift["z"]) < 3.0, (engine, name, drift)
     assert "git abc123def456" in md and "before 0.10, 0.20, 0.30, after 0.40, 0.50, 0.60" in md, md
 
 
@@ -173,6 +178,15 @@ def check_tracking_runs():
     # Correlated runs: the paired error is below the combined one, which assumes independence.
     assert rows["sigma_xz"]["paired"]["standard_error"] < 0.9 * rows["sigma_xz"]["combined_standard_error"], rows
     assert all(r["agree_within_2_se"] for r in report["rows"]), [r["observable"] for r in report["rows"]]
+
+
+def check_drift():
+    # A ramp of 10 % of sigma_xz over the run on LAMMPS's side: found as a drift there only.
+    report, md = analyse(synthetic_run(5, ramp=2e-4), synthetic_run(6))
+    drift = report["steady_window"]["stationarity"]
+    assert drift["lammps"]["sigma_xz"]["z"] > 4.0, drift
+    assert abs(drift["suite"]["sigma_xz"]["z"]) < 3.0, drift
+    assert "drift (|z| >= 2) in lammps sigma_xz" in md, md
 
 
 def check_statistics_port():
@@ -280,8 +294,9 @@ def main():
     check_port_against_the_suite(sys.argv[1])
     check_independent_runs()
     check_tracking_runs()
+    check_drift()
     check_bad_input()
-    print("lammps_observables: 5 checks passed")
+    print("lammps_observables: 6 checks passed")
 
 
 if __name__ == "__main__":
