@@ -314,6 +314,7 @@ def compare_engines(lammps, suite, scene):
                                           ("sigma_xz (streaming)", lambda c, s: s[xz]))}
            for name, data in (("lammps", lammps), ("suite", suite))}}
     tracking = trajectory_tracking(steps, shear["lammps"], shear["suite"], first)
+    tracking["by_strain"] = strain_bins(steps, lammps, suite, strain_of)
     tracking["strain_of_first_steps"] = {key: None if tracking[key] is None else strain_of(tracking[key])
                                          for key in ("first_step_apart_1e-6", "first_step_apart_0.1")}
     return window_info, tracking, rows
@@ -331,6 +332,26 @@ def half_drift(function, samples):
             "second_half_mean": second["mean"], "second_half_standard_error": second["standard_error"],
             "z": difference / combined if combined > 0.0 else 0.0,
             "converged": first["converged"] and second["converged"]}
+
+
+BIN_COMPONENTS = (("sigma_xx (streaming)", 1, 0), ("sigma_yy (streaming)", 1, 1), ("sigma_zz (streaming)", 1, 2),
+                  ("sigma_xy (streaming)", 1, 3), ("sigma_xz (streaming)", 1, 4), ("sigma_xx (collisional)", 0, 0),
+                  ("sigma_xz (collisional)", 0, 4))
+
+
+def strain_bins(steps, lammps, suite, strain_of, bins=10):
+    """Both engines' mean of a few components over the whole run in `bins` equal strain bins:
+    where (and in which component) the runs part, transient included."""
+    size = max(1, len(steps) // bins)
+    rows = []
+    for start in range(0, len(steps) - size + 1, size):
+        chunk = steps[start:start + size]
+        row = {"from_strain": strain_of(chunk[0]), "to_strain": strain_of(chunk[-1])}
+        for name, part, component in BIN_COMPONENTS:
+            row[name] = {engine: _mean([data[k][part][component] for k in chunk])
+                         for engine, data in (("lammps", lammps), ("suite", suite))}
+        rows.append(row)
+    return rows
 
 
 def correlation(x, y):
@@ -517,6 +538,14 @@ def markdown(report):
                      f"{r['paired']['z']:+.2f}{flag(r['paired'])} |")
     lines += ["", f"{agreeing} of {len(rows)} observables agree within 2 combined standard errors. "
               f"{report['verdict']}", ""]
+    lines += ["## Where the runs part", "",
+              "Means over equal strain bins of the whole run (transient included), LAMMPS / suite, m/(a T_n^2):", "",
+              "| strain | " + " | ".join(name for name, _, _ in BIN_COMPONENTS) + " |",
+              "|---|" + "---|" * len(BIN_COMPONENTS)]
+    for b in report["trajectories"]["by_strain"]:
+        lines.append(f"| {b['from_strain']:.3g}-{b['to_strain']:.3g} | " + " | ".join(
+            f"{b[name]['lammps']:.4g} / {b[name]['suite']:.4g}" for name, _, _ in BIN_COMPONENTS) + " |")
+    lines.append("")
     return "\n".join(lines)
 
 
