@@ -421,27 +421,9 @@ struct AosKernel::RangeStep {
 
 template <class F>
 StepSample AosKernel::step_with() {
-  constexpr bool Sample = F::sampled;
   const std::uint64_t next_step = step_ + 1;
   RangeStep<F> range_step{*this, setup_.box.offset(next_step, setup_.dt), next_step};
-  if constexpr (Sample) block_samples_.reset();
-  const std::uint64_t contacts = common::step_owner_ranges<Sample>(setup_.threads, range_results_, range_step,
-                                                                   setup_.time_phases ? &phase_times_ : nullptr);
-  step_ = next_step;
-  ++counters_.steps;
-  counters_.contact_updates += contacts;
-
-  // Block order, whatever the thread count.
-  if constexpr (Sample) {
-    common::PhaseClock clock(setup_.time_phases);
-    StepSample sampled = block_samples_.collect(contacts);
-    clock.lap(&KernelPhaseTimes::sampling);
-    phase_times_ += clock.times();
-    return sampled;
-  }
-  StepSample result;
-  result.contacts = contacts;
-  return result;
+  return step_ranges<F::sampled>(range_step, next_step);
 }
 
 template <class F>

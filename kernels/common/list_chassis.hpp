@@ -51,6 +51,8 @@
 #include "common/lees_edwards_cells.hpp"
 #include "common/old_contacts.hpp"
 #include "common/owner_ranges.hpp"
+#include "common/phase_clock.hpp"
+#include "common/range_step.hpp"
 
 namespace shearbench::common {
 
@@ -86,9 +88,6 @@ struct KickConstants {
   }
   return widest;
 }
-
-// The parts of a rebuild (the top of the file).
-inline constexpr int kRebuildParts = 7;
 
 // The members a list kernel shares through its own (see the top of the file).
 template <class Kernel>
@@ -154,6 +153,32 @@ class ListChassis {
         }
         break;
     }
+  }
+
+  // One step of the owner ranges (range_step.hpp) by `range_step`, the
+  // kernel's Step object, and its bookkeeping: the step count and counters
+  // advanced, and on a sampled step the block samples summed in block order,
+  // whatever the thread count.
+  template <bool Sample, class Step>
+  StepSample step_ranges(Step& range_step, std::uint64_t next_step) {
+    Kernel& kernel = static_cast<Kernel&>(*this);
+    if constexpr (Sample) kernel.block_samples_.reset();
+    const std::uint64_t contacts =
+        step_owner_ranges<Sample>(kernel.setup_.threads, kernel.range_results_, range_step,
+                                  kernel.setup_.time_phases ? &kernel.phase_times_ : nullptr);
+    kernel.step_ = next_step;
+    ++kernel.counters_.steps;
+    kernel.counters_.contact_updates += contacts;
+    if constexpr (Sample) {
+      PhaseClock clock(kernel.setup_.time_phases);  // the serial sum of the block samples
+      StepSample sampled = kernel.block_samples_.collect(contacts);
+      clock.lap(&KernelPhaseTimes::sampling);
+      kernel.phase_times_ += clock.times();
+      return sampled;
+    }
+    StepSample result;
+    result.contacts = contacts;
+    return result;
   }
 
   // Whether the list built at build_step_ may miss a contact at `step`.

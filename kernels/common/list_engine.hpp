@@ -84,26 +84,10 @@ struct ListKernel<Pairs, Traits>::RangeStep {
 template <class Pairs, class Traits>
 template <class F>
 StepSample ListKernel<Pairs, Traits>::step_with() {
-  constexpr bool Sample = F::sampled;
   const std::uint64_t next_step = step_ + 1;
   const double offset = setup_.box.offset(next_step, setup_.dt);
   RangeStep<F> range_step{*this, offset, next_step, pair_constants(offset)};
-  if constexpr (Sample) reset_block_samples();
-  const std::uint64_t contacts = step_owner_ranges<Sample>(setup_.threads, range_results_, range_step,
-                                                           setup_.time_phases ? &phase_times_ : nullptr);
-  step_ = next_step;
-  ++counters_.steps;
-  counters_.contact_updates += contacts;
-  if constexpr (Sample) {
-    PhaseClock clock(setup_.time_phases);  // the serial sum of the block samples
-    StepSample sampled = collect_samples(contacts);
-    clock.lap(&KernelPhaseTimes::sampling);
-    phase_times_ += clock.times();
-    return sampled;
-  }
-  StepSample result;
-  result.contacts = contacts;
-  return result;
+  return this->template step_ranges<F::sampled>(range_step, next_step);
 }
 
 template <class Pairs, class Traits>

@@ -172,8 +172,6 @@ class ListSystem : public ListChassis<ListSystem> {
   void clear_deferred(int thread);
   void apply_deferred(int thread);
   void sample_particles(int thread);
-  void reset_block_samples() { block_samples_.reset(); }
-  [[nodiscard]] StepSample collect_samples(std::uint64_t contacts) const { return block_samples_.collect(contacts); }
 
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;

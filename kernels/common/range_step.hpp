@@ -36,6 +36,10 @@
 
 namespace shearbench::common {
 
+// The parts of a rebuild, with a barrier after each (list_chassis.hpp says
+// what each part does).
+inline constexpr int kRebuildParts = 7;
+
 // What each thread hands the others through memory during a step.
 struct RangeResults {
   explicit RangeResults(int threads)
