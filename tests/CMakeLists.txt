@@ -154,6 +154,8 @@ add_test(NAME Scripts.BenchUnderLoadReportFindsTheSlowerSide
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_under_load_report_test.py)
 add_test(NAME Scripts.TransitionReportFindsAKnownJump
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/transition_report_test.py)
+add_test(NAME Scripts.MuOfIReportRecoversAKnownFrictionLaw
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/mu_of_i_report_test.py)
 add_test(NAME Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/lammps_observables_test.py
                  $<TARGET_FILE:shearbench>)
