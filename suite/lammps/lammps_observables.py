@@ -53,6 +53,8 @@ import sys
 import tempfile
 import time
 
+from lammps_comparison import git_revision  # the suite's revision, as its --version names it
+
 PHI_MAX = 0.7404804896930610  # fcc close packing pi / sqrt(18), the suite's bound
 COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")  # the column order of both engines' files
 AGREE_Z = 2.0
@@ -402,14 +404,6 @@ def paired_difference(function, lammps_samples, suite_samples):
 
 
 # ---- Running the engines ----------------------------------------------------
-
-def git_revision(shearbench):
-    version = subprocess.run([shearbench, "--version"], check=True, capture_output=True, text=True).stdout
-    for line in version.splitlines():
-        if line.startswith("git revision "):
-            return line.split()[-1]
-    return "unknown"
-
 
 def mpi_environment():
     env = dict(os.environ)
