@@ -38,7 +38,9 @@
 //   void resize_entries(std::size_t entries);  // part 4
 //   void join_entries(int thread, std::size_t first_entry);  // part 5
 //   void finish_rebuild(std::uint64_t step);   // part 6
-// and makes ListChassis<itself> a friend, which calls them.
+// and makes ListChassis<itself> a friend, which calls them. For step_ranges
+// it also has step_, counters_, phase_times_, range_results_ (RangeResults)
+// and block_samples_ (BlockSamples).
 
 #include <algorithm>
 #include <cstdint>
