@@ -53,6 +53,14 @@ def git_revision(shearbench):
     return "unknown"
 
 
+def mpi_environment():
+    """This environment, with Open MPI allowed to run as root (as in a container)."""
+    env = dict(os.environ)
+    if os.geteuid() == 0:
+        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    return env
+
+
 def mpirun_prefix(ranks):
     return [] if ranks == 1 else ["mpirun", "--oversubscribe", "-np", str(ranks)]
 
@@ -82,10 +90,7 @@ def run_lammps(driver, folder, pair, ranks, steps):
                                       "-var", "stress_file", f"stress_{pair}_{ranks}.txt"]
     if ranks == 2:
         command += ["-var", "px", "2", "-var", "py", "1", "-var", "pz", "1"]
-    env = dict(os.environ)
-    if os.geteuid() == 0:
-        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    subprocess.run(command, cwd=folder, check=True, env=env)
+    subprocess.run(command, cwd=folder, check=True, env=mpi_environment())
     text = open(log).read()
     loop = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
     builds = re.search(r"Neighbor list builds = (\d+)", text)
@@ -121,10 +126,8 @@ def run_scale(shearbench, driver, args):
                                               "-var", "timed_steps", str(args.scale_steps),
                                               "-var", "thermo_every", "100", "-var", "px", "2", "-var", "py", "1",
                                               "-var", "pz", "1"]
-        env = dict(os.environ)
-        if os.geteuid() == 0:
-            env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        done = subprocess.run(command, cwd=folder, check=True, env=env, capture_output=True, text=True)
+        done = subprocess.run(command, cwd=folder, check=True, env=mpi_environment(), capture_output=True,
+                              text=True)
         text = open(os.path.join(folder, "log.txt")).read()
         loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
         memory = re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = ([0-9.]+) \| ([0-9.]+) \| ([0-9.]+)", text)

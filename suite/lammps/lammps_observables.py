@@ -53,7 +53,7 @@ import sys
 import tempfile
 import time
 
-from lammps_comparison import git_revision  # the suite's revision, as its --version names it
+from lammps_comparison import git_revision, mpi_environment, mpirun_prefix  # shared with the throughput rows
 
 PHI_MAX = 0.7404804896930610  # fcc close packing pi / sqrt(18), the suite's bound
 COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")  # the column order of both engines' files
@@ -405,13 +405,6 @@ def paired_difference(function, lammps_samples, suite_samples):
 
 # ---- Running the engines ----------------------------------------------------
 
-def mpi_environment():
-    env = dict(os.environ)
-    if os.geteuid() == 0:
-        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return env
-
-
 def scene_flags(args):
     return ["--n", str(args.n), "--phi", str(args.phi), "--ratio", str(args.ratio),
             "--shear-rate", str(args.shear_rate), "--dt", str(args.dt), "--steps", str(args.steps),
@@ -429,7 +422,7 @@ def run_both(args, shearbench, driver, folder):
         fail(f"export-lammps refused the scene: {exported.stderr.strip()}")
     load_before = list(os.getloadavg())
     layout = {1: ["1", "1", "1"], 2: ["2", "1", "1"]}.get(args.ranks, ["*", "*", "*"])
-    lammps_command = ([] if args.ranks == 1 else ["mpirun", "--oversubscribe", "-np", str(args.ranks)]) + [
+    lammps_command = mpirun_prefix(args.ranks) + [
         os.path.abspath(driver), "-in", "scene.in", "-log", "log.txt", "-screen", "none",
         "-var", "pair", "series", "-var", "steps", str(args.steps), "-var", "stress_file", "stress.txt",
         "-var", "px", layout[0], "-var", "py", layout[1], "-var", "pz", layout[2]]
