@@ -20,6 +20,7 @@ the spread between them is part of the answer. Points are taken as the study giv
 them: the rigid limit (I set by phi alone) is checked by comparing the rates.
 """
 
+import argparse
 import csv
 import math
 import os
@@ -122,15 +123,16 @@ def markdown(rows, points, max_inertial):
 
 
 def main(argv):
-    args = [a for a in argv[1:] if not a.startswith("--max-inertial=")]
-    cut = [a for a in argv[1:] if a.startswith("--max-inertial=")]
-    if len(args) not in (1, 2):
-        fail("usage: mu_of_i_report.py STUDY_DIR [OUT_DIR] [--max-inertial=I]")
-    max_inertial = float(cut[-1].split("=", 1)[1]) if cut else 0.1
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("study", help="a study's output folder (with points.csv)")
+    parser.add_argument("out", nargs="?", help="where to write the tables (default: the study folder)")
+    parser.add_argument("--max-inertial", type=float, default=0.1, help="fit the points with I below this, > 0")
+    args = parser.parse_args(argv[1:])
+    max_inertial = args.max_inertial
     if not max_inertial > 0:
         fail(f"--max-inertial={max_inertial:g} is out of range: it must be > 0")
-    study = args[0]
-    out = args[1] if len(args) == 2 else study
+    study = args.study
+    out = args.out or study
     if not os.path.isfile(os.path.join(study, "points.csv")):
         fail(f"{study}: no points.csv")
     points = read_points(os.path.join(study, "points.csv"))
