@@ -11,11 +11,13 @@
 #include <algorithm>
 #include <cstddef>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/suite/shear_run.hpp>
@@ -151,6 +153,69 @@ TEST(KernelThreadCounts, ParallelRebuildGivesTheSerialStorageOrderListAndBuildRe
         EXPECT_EQ(state.contacts, expected.contacts);
       }
     }
+  }
+}
+
+// A kernel's step needs exactly the threads it was made for (each owns a
+// range of the work; kernels/common/exact_team.hpp). Dynamic adjustment
+// (OMP_DYNAMIC=true), which lets libgomp give a busy machine's region fewer
+// threads, is off during a step and the caller's setting comes back after it;
+// a step nested in an active region, which OpenMP runs on one thread when
+// max-active-levels is 1, is refused with std::runtime_error before it changes
+// anything.
+TEST(KernelThreadCounts, AStepRunsOnAllItsThreadsOrRefusesBeforeChangingAnything) {
+  const Prepared p = sheared_box({500, 0.3, 2.06, 0});
+  constexpr int kSteps = 12;
+  const int caller_dynamic = omp_get_dynamic();
+  const int caller_levels = omp_get_max_active_levels();
+  for (const KernelInfo& info : registered_kernels()) {
+    if (info.max_threads < 2) continue;
+    const std::string name(info.name);
+    SCOPED_TRACE(name);
+    const KernelRun one = run_kernel(info, p, kSteps, 1);
+    omp_set_dynamic(1);
+    const KernelRun dynamic = run_kernel(info, p, kSteps, 2);
+    EXPECT_EQ(omp_get_dynamic(), 1) << "the caller's dynamic adjustment is given back";
+    omp_set_dynamic(caller_dynamic);
+    EXPECT_EQ(dynamic.state.position, one.state.position);
+    EXPECT_EQ(dynamic.state.velocity, one.state.velocity);
+    EXPECT_EQ(dynamic.state.contacts, one.state.contacts);
+
+    KernelSetup setup = p.setup;
+    setup.threads = 2;
+    auto kernel = make_kernel(info.name, setup);
+    kernel->load(p.state);
+    (void)kernel->step(true);
+    SystemState before;
+    kernel->save(before);
+    omp_set_max_active_levels(1);
+    bool refused = false;
+    std::string message;
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp single
+      {
+        try {
+          (void)kernel->step(true);
+        } catch (const std::runtime_error& e) {
+          refused = true;
+          message = e.what();
+        }
+      }
+    }
+    omp_set_max_active_levels(caller_levels);
+    EXPECT_TRUE(refused) << "a 2-thread step inside an active region must not run on one thread";
+    EXPECT_NE(message.find("threads = 2"), std::string::npos) << message;
+    SystemState after;
+    kernel->save(after);
+    EXPECT_EQ(after.step, before.step);
+    EXPECT_EQ(after.position, before.position);
+    EXPECT_EQ(after.velocity, before.velocity);
+    EXPECT_EQ(after.contacts, before.contacts);
+    // Outside the region the same kernel steps on, as a 2-thread kernel.
+    (void)kernel->step(false);
+    kernel->save(after);
+    EXPECT_EQ(after.step, before.step + 1);
   }
 }
 

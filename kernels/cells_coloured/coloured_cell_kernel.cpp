@@ -13,6 +13,7 @@
 #include <shearbench/physics/pair_geometry.hpp>
 
 #include "common/contact_state.hpp"
+#include "common/exact_team.hpp"
 #include "common/list_chassis.hpp"
 #include "common/setup_check.hpp"
 
@@ -756,6 +757,7 @@ StepSample ColouredCellKernel::step_with() {
   constexpr bool Sample = F::sampled;
   const int threads = setup_.threads;
   const std::size_t blocks = block_samples_.size();
+  common::ExactTeam team(threads);  // before anything changes
   renumber_stamps_if_needed();
 
   // With setup_.time_phases, clock reads per step and thread: 4 (5 on the
@@ -763,7 +765,7 @@ StepSample ColouredCellKernel::step_with() {
   // and 1 on a sampled step, and 2 or 3 after the region. The rebuild's own
   // barriers count as rebuild time.
 #pragma omp parallel num_threads(threads)
-  {
+  if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     ThreadScratch& scratch = threads_[static_cast<std::size_t>(thread)];
     common::PhaseClock clock(setup_.time_phases);
@@ -796,6 +798,7 @@ StepSample ColouredCellKernel::step_with() {
     }
     if (clock.enabled()) scratch.phase_times = clock.times();
   }
+  team.rethrow_if_short();
   common::PhaseClock clock(setup_.time_phases);
   const std::uint64_t contacts = finish_evaluation();
   clock.lap(&P::net_forces);
@@ -823,17 +826,19 @@ StepSample ColouredCellKernel::step_with() {
 // kick_drift leaves them), the same colours, units and pair order.
 template <class F>
 void ColouredCellKernel::forces_with() {
+  common::ExactTeam team(setup_.threads);  // before anything changes
   renumber_stamps_if_needed();
   std::fill(fx_.begin(), fx_.end(), 0.0);
   std::fill(fy_.begin(), fy_.end(), 0.0);
   std::fill(fz_.begin(), fz_.end(), 0.0);
   const double offset = setup_.box.offset(step_, setup_.dt);
 #pragma omp parallel num_threads(setup_.threads)
-  {
+  if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     common::PhaseClock untimed(false);
     evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)], untimed);
   }
+  team.rethrow_if_short();
   finish_evaluation();
 }
 

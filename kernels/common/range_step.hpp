@@ -2,7 +2,7 @@
 // The step of a kernel whose threads own ranges of particles (owner_ranges.hpp):
 // `aos` and the list kernels. On one thread: kick, drift and wrap, a rebuild if
 // the list may be stale, the pair loop, the samples. On T threads the same in
-// one parallel region: each thread kicks its range, every thread reaches the
+// one parallel region of exactly T threads (exact_team.hpp): each thread kicks its range, every thread reaches the
 // same staleness decision from the same numbers, a rebuild runs as the
 // chassis's parts (list_chassis.hpp) on every thread with a barrier after
 // each, each thread runs the pair loop of its range, and after a barrier adds
@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/exact_team.hpp"
 #include "common/list_chassis.hpp"
 #include "common/phase_clock.hpp"
 
@@ -74,8 +75,9 @@ std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s, Ker
     if (phases != nullptr) *phases += clock.times();
     return contacts;
   }
+  ExactTeam team(threads);
 #pragma omp parallel num_threads(threads)
-  {
+  if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     PhaseClock clock(phases != nullptr);
     results.max_displacement[static_cast<std::size_t>(thread)] = s.kick_range(thread);
@@ -110,6 +112,7 @@ std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s, Ker
       results.phase_times[static_cast<std::size_t>(thread)] = clock.times();
     }
   }
+  team.rethrow_if_short();
   if (phases != nullptr) *phases += mean_over_threads(results.phase_times.data(), threads);
   for (const std::uint64_t c : results.contacts) contacts += c;
   return contacts;
@@ -122,13 +125,15 @@ template <class Step>
 std::uint64_t forces_owner_ranges(int threads, RangeResults& results, Step& s) {
   if (threads == 1) return s.evaluate_range(0);
   std::uint64_t contacts = 0;
+  ExactTeam team(threads);
 #pragma omp parallel num_threads(threads)
-  {
+  if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     results.contacts[static_cast<std::size_t>(thread)] = s.evaluate_range(thread);
 #pragma omp barrier
     s.apply_deferred(thread);
   }
+  team.rethrow_if_short();
   for (const std::uint64_t c : results.contacts) contacts += c;
   return contacts;
 }
