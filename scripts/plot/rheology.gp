@@ -23,6 +23,9 @@ close(a, b) = abs(a - b) <= 1e-9 * abs(b)
 at(e, g, name) = (close(column("restitution"), e) && close(column("shear_rate_Tn"), g)) ? column(name) : NaN
 theory_at(form, e, name) = (strcol("radial_distribution") eq form && close(column("restitution"), e)) ? column(name) : NaN
 png(name) = sprintf("%s/%s.png", dir, name)
+# The contact model, from the copy of the study file that the study keeps.
+model = system(sprintf("sed -n 's/^model *= *\"\\(.*\\)\".*/\\1/p' %s/study.toml", dir))
+if (model eq "") model = "series"
 
 do for [ei = 1:words(restitutions)] {
   e = real(word(restitutions, ei))
@@ -32,7 +35,7 @@ do for [ei = 1:words(restitutions)] {
     label = quantity eq "tau" ? "{/Symbol s}_{xz}" : sprintf("P_{%s}", substr(quantity, 3, 4))
     out = png(sprintf("stress_%s_e%s", quantity, word(restitutions, ei)))
     set output out.".tmp"
-    set title sprintf("%s / ({/Symbol r}_p d^2 {/Symbol g}^2) against volume fraction, e = %g (series model)", label, e)
+    set title sprintf("%s / ({/Symbol r}_p d^2 {/Symbol g}^2) against volume fraction, e = %g (%s model)", label, e, model)
     set xlabel "volume fraction {/Symbol f}"
     set ylabel sprintf("%s / ({/Symbol r}_p d^2 {/Symbol g}^2)", label)
     set logscale y
@@ -87,6 +90,25 @@ do for [ei = 1:words(restitutions)] {
   set output
   system("mv ".out.".tmp ".out)
   unset logscale y
+  set key top left
+
+  # The stress ratio sigma_xz / p against phi (the paper puts the parallel
+  # model's between 0.1 and 1: the two dashed lines), with its standard error.
+  out = png(sprintf("stress_ratio_e%s", word(restitutions, ei)))
+  set output out.".tmp"
+  set title sprintf("stress ratio {/Symbol s}_{xz} / p against volume fraction, e = %g (%s model)", e, model)
+  set xlabel "volume fraction {/Symbol f}"
+  set ylabel "{/Symbol s}_{xz} / p"
+  set key inside top right
+  set xrange [0.2:0.72]
+  set yrange [0:*]
+  plot 0.1 with lines dt 2 lc rgb "gray40" notitle, 1.0 with lines dt 2 lc rgb "gray40" notitle, \
+       for [gi = 1:words(rates)] points using "phi":(at(e, real(word(rates, gi)), "stress_ratio")): \
+         (at(e, real(word(rates, gi)), "mu_se")) with yerrorlines pt 5 + gi \
+         title sprintf("{/Symbol g} T_n = %s", word(rates, gi))
+  set output
+  system("mv ".out.".tmp ".out)
+  set autoscale y
   set key top left
 }
 
