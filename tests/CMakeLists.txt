@@ -77,6 +77,8 @@ shearbench_test(kernel_phase_times_test SOURCES kernel_phase_times_test.cpp LIBS
 # A kernel-internal part (kernels/common/), tested on its own.
 shearbench_test(cell_sort_test SOURCES cell_sort_test.cpp LIBS shearbench_kernels)
 target_include_directories(cell_sort_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
+shearbench_test(team_policy_test SOURCES team_policy_test.cpp LIBS shearbench_kernels)
+target_include_directories(team_policy_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
 
 # The ThreadSanitizer run's controls (tests/tsan_race_control.cpp): a pass with
 # a deliberate lost-update race, which ThreadSanitizer must report, and the

@@ -53,9 +53,11 @@ struct KernelRun {
   KernelCounters counters;
 };
 
-KernelRun run_kernel(const KernelInfo& info, const Prepared& p, int steps, int threads) {
+KernelRun run_kernel(const KernelInfo& info, const Prepared& p, int steps, int threads,
+                     TeamMode team = TeamMode::adaptive) {
   KernelSetup setup = p.setup;
   setup.threads = threads;
+  setup.team = team;
   auto kernel = make_kernel(info.name, setup);
   kernel->load(p.state);
   KernelRun run;
@@ -151,6 +153,35 @@ TEST(KernelThreadCounts, ParallelRebuildGivesTheSerialStorageOrderListAndBuildRe
         EXPECT_EQ(state.continuation.build_position, expected.continuation.build_position);
         EXPECT_EQ(state.continuation, expected.continuation);
         EXPECT_EQ(state.contacts, expected.contacts);
+      }
+    }
+  }
+}
+
+// The threads' work in turn on one thread (TeamMode::serial, what the adaptive
+// team runs when it measures that faster) is the threads' step bit for bit, on
+// 2 and 3 threads, with and without a skin; and it is counted.
+TEST(KernelThreadCounts, TheSerialTeamIsTheParallelTeamBitwise) {
+  const BoxCase cases[] = {{1372, 0.0, 2.06, 8}, {500, 0.3, 2.06, 60}};
+  for (const BoxCase& c : cases) {
+    const Prepared p = sheared_box(c);
+    for (const std::string_view name : {"aos", "soa", "simd", "simd-float"}) {
+      const KernelInfo& info = find_kernel(name);
+      for (int threads = 2; threads <= 3; ++threads) {
+        SCOPED_TRACE(std::string(name) + ", N = " + std::to_string(c.particles) + ", " + std::to_string(threads) +
+                     " threads");
+        const KernelRun parallel = run_kernel(info, p, c.steps, threads, TeamMode::parallel);
+        const KernelRun serial = run_kernel(info, p, c.steps, threads, TeamMode::serial);
+        EXPECT_EQ(parallel.counters.serial_steps, 0u);
+        EXPECT_EQ(serial.counters.serial_steps, static_cast<std::uint64_t>(c.steps));
+        EXPECT_GE(serial.counters.rebuilds, 2u);
+        EXPECT_EQ(serial.state.position, parallel.state.position);
+        EXPECT_EQ(serial.state.velocity, parallel.state.velocity);
+        EXPECT_EQ(serial.state.contacts, parallel.state.contacts);
+        EXPECT_EQ(serial.state.continuation, parallel.state.continuation);
+        EXPECT_EQ(serial.stress_sum, parallel.stress_sum);
+        EXPECT_EQ(serial.profile_velocity_sum, parallel.profile_velocity_sum);
+        EXPECT_EQ(serial.contacts, parallel.contacts);
       }
     }
   }

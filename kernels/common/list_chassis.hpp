@@ -43,6 +43,7 @@
 // and block_samples_ (BlockSamples).
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -55,6 +56,7 @@
 #include "common/owner_ranges.hpp"
 #include "common/phase_clock.hpp"
 #include "common/range_step.hpp"
+#include "common/team_policy.hpp"
 
 namespace shearbench::common {
 
@@ -165,11 +167,19 @@ class ListChassis {
   StepSample step_ranges(Step& range_step, std::uint64_t next_step) {
     Kernel& kernel = static_cast<Kernel&>(*this);
     if constexpr (Sample) kernel.block_samples_.reset();
+    // The policy measures the machine, not the state: it outlives loads.
+    if (team_policy_.mode() != kernel.setup_.team) team_policy_ = TeamPolicy(kernel.setup_.team);
+    const bool serial = kernel.setup_.threads > 1 && team_policy_.serial();
+    const auto start = std::chrono::steady_clock::now();
     const std::uint64_t contacts =
-        step_owner_ranges<Sample>(kernel.setup_.threads, kernel.range_results_, range_step,
+        step_owner_ranges<Sample>(kernel.setup_.threads, serial, kernel.range_results_, range_step,
                                   kernel.setup_.time_phases ? &kernel.phase_times_ : nullptr);
+    if (kernel.setup_.threads > 1) {
+      team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
     kernel.step_ = next_step;
     ++kernel.counters_.steps;
+    if (serial) ++kernel.counters_.serial_steps;
     kernel.counters_.contact_updates += contacts;
     if constexpr (Sample) {
       PhaseClock clock(kernel.setup_.time_phases);  // the serial sum of the block samples
@@ -191,6 +201,7 @@ class ListChassis {
 
   CellSort cell_sort_;
   OldContacts old_contacts_;
+  TeamPolicy team_policy_;                    // of setup_.team, from the first step on
   std::vector<std::uint32_t> cell_of_;        // cell of each storage slot
   std::vector<std::uint32_t> spare_cell_of_;  // the binning's, while the particles move
   std::vector<std::uint32_t> cell_start_;     // CSR over cells: the storage range of each cell

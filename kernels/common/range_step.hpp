@@ -54,22 +54,34 @@ struct RangeResults {
 
 // A whole step; returns the contacts. Adds the step's phase times to *phases
 // unless it is null.
+// With `serial` (or one thread), each part runs for every thread's range in
+// turn on the calling thread, the parts in the region's order: every range's
+// kick before the staleness decision, every pair loop before any deferred
+// forces are added, a range's deferred forces before its samples. Each part
+// reads only what the parts before its barrier wrote, so the step is the
+// T-thread step bit for bit (team_policy.hpp).
 template <bool Sample, class Step>
-std::uint64_t step_owner_ranges(int threads, RangeResults& results, Step& s, KernelPhaseTimes* phases) {
+std::uint64_t step_owner_ranges(int threads, bool serial, RangeResults& results, Step& s, KernelPhaseTimes* phases) {
   using P = KernelPhaseTimes;
   std::uint64_t contacts = 0;
-  if (threads == 1) {
+  if (threads == 1 || serial) {
     PhaseClock clock(phases != nullptr);
-    const bool stale = s.list_may_be_stale(s.kick_range(0));
+    double largest = 0.0;
+    for (int t = 0; t < threads; ++t) largest = std::max(largest, s.kick_range(t));
+    const bool stale = s.list_may_be_stale(largest);
     clock.lap(&P::integration);
     if (stale) {
       s.rebuild_serially();
       clock.lap(&P::rebuild);
     }
-    contacts = s.evaluate_range(0);
+    for (int t = 0; t < threads; ++t) contacts += s.evaluate_range(t);
     clock.lap(&P::pair_loop);
+    if (threads > 1) {
+      for (int t = 0; t < threads; ++t) s.apply_deferred(t);
+      clock.lap(&P::net_forces);
+    }
     if constexpr (Sample) {
-      s.sample_particles(0);
+      for (int t = 0; t < threads; ++t) s.sample_particles(t);
       clock.lap(&P::sampling);
     }
     if (phases != nullptr) *phases += clock.times();

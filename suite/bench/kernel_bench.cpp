@@ -15,10 +15,17 @@
 // barrier_s (per thread, the mean over threads; kernel.hpp KernelPhaseTimes).
 // The other families run with the timers off.
 //
+// Every kernel runs its threads as KernelSetup::team says: adaptive (the
+// default, as in the program: a 2-thread kernel runs its threads' work on one
+// thread where it measures that faster; kernels/common/team_policy.hpp) or,
+// with --team=parallel, always on its threads. The counter serial_step_share
+// is the share of the timed steps that ran on one thread.
+//
 // Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features | --schemes | --phases]
-//                         [google benchmark flags, e.g. --benchmark_repetitions=3]
+//                         [--team=adaptive|parallel] [google benchmark flags, e.g. --benchmark_repetitions=3]
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -86,12 +93,15 @@ const SystemState& presheared_state(std::size_t particles, double phi) {
 
 enum class Mode { full_step, force_only };
 
+TeamMode team_mode = TeamMode::adaptive;  // --team
+
 void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t particles, double phi, int threads,
                 Mode mode, const ContactScheme& scheme = kPlainScheme) {
   const SystemState& start = presheared_state(particles, phi);
   const ShearScene scene = bench_scene(particles, phi, kernel, threads);
   KernelSetup setup = scene.kernel_setup();
   setup.scheme = scheme;
+  setup.team = team_mode;
   auto k = make_kernel(kernel, setup);
   if (mode == Mode::force_only && !k->supports_force_only()) {
     state.SkipWithError("no force-only evaluation");
@@ -102,12 +112,13 @@ void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t 
   // boxes stick and localise): restart from it every kRestartSteps, outside the
   // timed region, and count only what the timed steps did.
   constexpr int kRestartSteps = 1000;
-  double updates = 0.0, rebuilds = 0.0;
+  double updates = 0.0, rebuilds = 0.0, serial_steps = 0.0;
   KernelCounters segment_start = k->counters();
   auto close_segment = [&] {
     const KernelCounters now = k->counters();
     updates += static_cast<double>(now.contact_updates - segment_start.contact_updates);
     rebuilds += static_cast<double>(now.rebuilds - segment_start.rebuilds);
+    serial_steps += static_cast<double>(now.serial_steps - segment_start.serial_steps);
   };
   int since_restart = 0;
   for (auto _ : state) {
@@ -136,6 +147,7 @@ void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t 
   state.counters["time_per_contact"] = Counter(updates, Counter::kIsRate | Counter::kInvert);
   state.counters["contacts_per_particle"] = Counter(2.0 * updates / (iterations * n));
   state.counters["rebuilds_per_1000_steps"] = Counter(1000.0 * rebuilds / iterations);
+  if (mode == Mode::full_step) state.counters["serial_step_share"] = Counter(serial_steps / iterations);
   state.counters["particles"] = Counter(n);
   state.counters["phi"] = Counter(phi);
   state.counters["threads"] = Counter(threads);
@@ -238,6 +250,7 @@ void run_phases(benchmark::State& state, const std::string& kernel, std::size_t 
   const SystemState& start = presheared_state(particles, phi);
   KernelSetup setup = bench_scene(particles, phi, kernel, threads).kernel_setup();
   setup.time_phases = true;
+  setup.team = team_mode;
   auto k = make_kernel(kernel, setup);
   k->load(start);
   int since_restart = 0;
@@ -254,6 +267,8 @@ void run_phases(benchmark::State& state, const std::string& kernel, std::size_t 
   }
   const KernelPhaseTimes phases = k->phase_times();
   using benchmark::Counter;
+  state.counters["serial_step_share"] =
+      Counter(static_cast<double>(k->counters().serial_steps) / static_cast<double>(state.iterations()));
   for (const KernelPhase& phase : kKernelPhases) {
     state.counters[std::string(phase.name) + "_s"] = Counter(phases.*phase.seconds, Counter::kAvgIterations);
   }
@@ -283,13 +298,24 @@ void register_phase_benchmarks(const std::vector<double>& sizes, const std::vect
   }
 }
 
-// Takes --phases out of argv before Google Benchmark sees it.
+// Takes --phases and --team out of argv before Google Benchmark sees it.
 bool take_phases_flag(int& argc, char** argv) {
   bool phases = false;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--phases") {
+    const std::string arg = argv[i];
+    if (arg == "--phases") {
       phases = true;
+    } else if (arg.rfind("--team=", 0) == 0) {
+      const std::string value = arg.substr(7);
+      if (value == "adaptive") {
+        team_mode = TeamMode::adaptive;
+      } else if (value == "parallel") {
+        team_mode = TeamMode::parallel;
+      } else {
+        std::fprintf(stderr, "shearbench_bench: --team = '%s' is not one of adaptive, parallel\n", value.c_str());
+        std::exit(2);
+      }
     } else {
       argv[kept++] = argv[i];
     }
@@ -375,6 +401,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
   benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
   add_openmp_context();
+  benchmark::AddCustomContext("team", team_mode == TeamMode::adaptive ? "adaptive" : "parallel");
   benchmark::AddCustomContext("benchmark_arguments", arguments);
   benchmark::AddCustomContext("scene", fmt::format("T_n/T_r = {}, shear rate {} / T_n, dt = {} T_n, presheared {} "
                                                    "steps, double precision",

@@ -29,6 +29,16 @@ namespace shearbench {
 // beyond the cores are oversubscribed, and still give the same results).
 inline constexpr int kMaxKernelThreads = 256;
 
+// How a step of a kernel set up for more than one thread uses them
+// (kernels/common/team_policy.hpp): every step on the threads (parallel), every
+// step as the threads' work in turn on the calling thread (serial, the same
+// step bit for bit), or whichever of the two it measures to be faster
+// (adaptive: a machine where another process holds a core makes the threads
+// slower than one). The kernels whose threads own ranges of particles (aos,
+// soa, simd, simd-float) follow it; cells-coloured and the one-thread kernels
+// ignore it.
+enum class TeamMode { adaptive, parallel, serial };
+
 struct KernelSetup {
   ContactModel model = ContactModel::series;
   ContactLaw law;
@@ -37,8 +47,9 @@ struct KernelSetup {
   double mass = 1.0;                    // m [m]
   double dt = 0.02;                     // time step [T_n]
   LeesEdwardsBox box;
-  double skin = 0.3;             // neighbour-list skin [a]; 0 rebuilds every step
-  int threads = 1;               // OpenMP threads the kernel may use
+  double skin = 0.3;  // neighbour-list skin [a]; 0 rebuilds every step
+  int threads = 1;    // OpenMP threads the kernel may use
+  TeamMode team = TeamMode::adaptive;
   std::size_t profile_bins = 0;  // z bins of the sampled mean-velocity profile
   // Accumulate KernelPhaseTimes: a few clock reads per step (common/phase_clock.hpp);
   // off, each phase boundary costs one predictable branch. Never changes the physics.
@@ -49,6 +60,7 @@ struct KernelCounters {
   std::uint64_t steps = 0;
   std::uint64_t rebuilds = 0;         // neighbour-structure rebuilds
   std::uint64_t contact_updates = 0;  // contact-law evaluations
+  std::uint64_t serial_steps = 0;     // steps of a T-thread kernel run on one thread (TeamMode)
 };
 
 // Where a kernel's steps spent their wall-clock time, in seconds, summed over

@@ -1,0 +1,83 @@
+#pragma once
+// Whether the next step of a kernel set up for T > 1 threads runs on its T
+// threads or as their work in turn on the calling thread. The two give the
+// same step bit for bit (range_step.hpp runs the same per-thread parts in the
+// same order of dependence), so the choice is only about speed, and it is
+// made by measuring both: on a machine where another process holds a core,
+// a T-thread step waits at every barrier for a thread the scheduler has taken
+// off its core and runs 2 to 10 times slower than one thread, while alone it
+// runs 1.4 to 2.4 times faster (results/README.md, "Two threads under
+// load"); at N ~ 100 the barriers cost more than the second thread gives.
+//
+// TeamMode::adaptive (shearbench/kernels/kernel.hpp) runs the chosen mode and, every `interval` steps,
+// kProbe steps of the other; it switches when the other's kProbe steps took
+// less than kSwitchBelow of the chosen mode's last kProbe, and otherwise
+// doubles the interval (from kFirstInterval up to kLongestInterval), so that
+// the probing costs at most kProbe / kLongestInterval of the steps once the
+// choice is settled (under 1 % where one mode is twice as fast as the other)
+// and a change of load is found within kLongestInterval steps. A window holds
+// whole steps of every kind (rebuild and sampled steps fall in both alike).
+// TeamMode::parallel always runs the T threads, TeamMode::serial always their
+// work in turn on one thread.
+// Times in seconds of wall clock.
+
+#include <algorithm>
+#include <cstdint>
+
+#include <shearbench/kernels/kernel.hpp>
+
+namespace shearbench::common {
+
+class TeamPolicy {
+ public:
+  static constexpr int kProbe = 16;                        // steps per window
+  static constexpr std::uint64_t kFirstInterval = 256;     // steps between probes, at first
+  static constexpr std::uint64_t kLongestInterval = 4096;  // and at most
+  static constexpr double kSwitchBelow = 0.9;              // the other mode must be this much faster
+
+  explicit TeamPolicy(TeamMode mode = TeamMode::adaptive) noexcept : mode_(mode), serial_(mode == TeamMode::serial) {}
+
+  // The mode of the next step.
+  [[nodiscard]] bool serial() const noexcept { return probing_ ? !serial_ : serial_; }
+
+  // The wall time of the step just run in the mode serial() gave.
+  void record(double seconds) noexcept {
+    if (mode_ != TeamMode::adaptive) return;
+    if (probing_) {
+      other_seconds_ += seconds;
+      if (++window_steps_ < kProbe) return;
+      if (other_seconds_ < kSwitchBelow * chosen_seconds_) {
+        serial_ = !serial_;
+        interval_ = kFirstInterval;
+        ++switches_;
+      } else {
+        interval_ = std::min(2 * interval_, kLongestInterval);
+      }
+      probing_ = false;
+      since_probe_ = 0;
+      chosen_seconds_ = other_seconds_ = 0.0;
+      window_steps_ = 0;
+      return;
+    }
+    ++since_probe_;
+    // The chosen mode's window: the last kProbe steps before the probe.
+    if (since_probe_ + kProbe > interval_) chosen_seconds_ += seconds;
+    if (since_probe_ == interval_) probing_ = true;
+  }
+
+  [[nodiscard]] TeamMode mode() const noexcept { return mode_; }
+  [[nodiscard]] std::uint64_t switches() const noexcept { return switches_; }
+
+ private:
+  TeamMode mode_;
+  bool serial_;
+  bool probing_ = false;
+  int window_steps_ = 0;  // of the probe
+  std::uint64_t interval_ = kFirstInterval;
+  std::uint64_t since_probe_ = 0;
+  double chosen_seconds_ = 0.0;
+  double other_seconds_ = 0.0;
+  std::uint64_t switches_ = 0;
+};
+
+}  // namespace shearbench::common

@@ -1,0 +1,79 @@
+// The adaptive team's choice (kernels/common/team_policy.hpp) on synthetic
+// step times: it settles on the faster mode, probes the other ever less often
+// while the choice stands, comes back when the load changes, and the fixed
+// modes never move. No clock is read: the times are given.
+
+#include <cstdint>
+
+#include <gtest/gtest.h>
+
+#include "common/team_policy.hpp"
+
+namespace shearbench {
+namespace {
+
+using common::TeamPolicy;
+
+// Runs `steps` steps whose wall time is parallel_seconds or serial_seconds by
+// the mode the policy gives; returns the steps run serially.
+std::uint64_t run(TeamPolicy& policy, std::uint64_t steps, double parallel_seconds, double serial_seconds) {
+  std::uint64_t serial_steps = 0;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    const bool serial = policy.serial();
+    serial_steps += serial ? 1 : 0;
+    policy.record(serial ? serial_seconds : parallel_seconds);
+  }
+  return serial_steps;
+}
+
+TEST(TeamPolicy, SettlesOnTheFasterModeAndProbesTheOtherEverLessOften) {
+  TeamPolicy policy;
+  EXPECT_FALSE(policy.serial()) << "a kernel starts on its threads";
+  // Alone on the machine: the threads are 1.5 times faster. Only the probes
+  // run serially: kProbe steps after 256, 512, 1024, 2048, then every 4096.
+  const std::uint64_t steps = 256 + 512 + 1024 + 2048 + 4 * 4096 + 8 * TeamPolicy::kProbe;
+  EXPECT_EQ(run(policy, steps, 1.0, 1.5), 8u * TeamPolicy::kProbe);
+  EXPECT_FALSE(policy.serial());
+  EXPECT_EQ(policy.switches(), 0u);
+  // Steady state: the probes cost kProbe of every kLongestInterval + kProbe steps.
+  const std::uint64_t probed = run(policy, 10 * (TeamPolicy::kLongestInterval + TeamPolicy::kProbe), 1.0, 1.5);
+  EXPECT_EQ(probed, 10u * TeamPolicy::kProbe);
+}
+
+TEST(TeamPolicy, GoesSerialWhenTheThreadsCollapseAndBackWhenTheLoadGoes) {
+  TeamPolicy policy;
+  // Another process takes a core: the threads' steps take 3 times one thread's.
+  run(policy, TeamPolicy::kFirstInterval + TeamPolicy::kProbe, 3.0, 1.0);
+  EXPECT_TRUE(policy.serial()) << "the first probe finds one thread faster";
+  EXPECT_EQ(policy.switches(), 1u);
+  // While it lasts, the threads run only in the probes.
+  const std::uint64_t steps = 20000;
+  const std::uint64_t serial = run(policy, steps, 3.0, 1.0);
+  EXPECT_GT(serial, steps - 8 * TeamPolicy::kProbe);
+  EXPECT_TRUE(policy.serial());
+  // The load goes: a probe whose window before it holds only the new times
+  // goes back, at most two intervals on.
+  run(policy, 2 * (TeamPolicy::kLongestInterval + TeamPolicy::kProbe), 1.0, 1.5);
+  EXPECT_FALSE(policy.serial());
+  EXPECT_EQ(policy.switches(), 2u);
+}
+
+TEST(TeamPolicy, AModeWithinTheMarginDoesNotSwitch) {
+  TeamPolicy policy;
+  // Serial 5 % faster: inside kSwitchBelow, so the noise of a shared machine
+  // does not flip the mode.
+  run(policy, 20000, 1.0, 0.95);
+  EXPECT_EQ(policy.switches(), 0u);
+  EXPECT_FALSE(policy.serial());
+}
+
+TEST(TeamPolicy, TheFixedModesNeverMove) {
+  TeamPolicy parallel(TeamMode::parallel);
+  EXPECT_EQ(run(parallel, 20000, 3.0, 1.0), 0u);
+  TeamPolicy serial(TeamMode::serial);
+  EXPECT_EQ(run(serial, 20000, 1.0, 3.0), 20000u);
+  EXPECT_EQ(parallel.switches() + serial.switches(), 0u);
+}
+
+}  // namespace
+}  // namespace shearbench
