@@ -1,9 +1,10 @@
 #!/bin/bash
 # Full steps of the threaded kernels on 1 and 2 threads, alone and beside one
-# other CPU-bound process, with the program's OpenMP defaults and with the
-# user's environment overriding them to passive waiting after a short spin
-# (OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=10000, the other candidate): does a
-# second thread still pay when the machine is not idle?
+# other CPU-bound process, with the program's OpenMP defaults (passive waiting
+# after a short spin) and with the user's environment overriding them to
+# active waiting (OMP_WAIT_POLICY=active, the other candidate): does a second
+# thread still pay when the machine is not idle? BENCH_ARGS --team=parallel
+# measures the kernels' fixed team instead of their adaptive one.
 #
 # Usage: scripts/bench_under_load.sh --out DIR [--bench PATH] [--shearbench PATH] [--n N] [--phi PHI]
 #                                    [--rounds R] [--setting 'LABEL=VAR=VALUE ...'] [-- BENCH_ARGS...]
@@ -33,8 +34,8 @@ shearbench=build/release/suite/cli/shearbench
 n=10976
 phi=0.6
 rounds=5
-labels=(defaults passive)
-assignments=("" "OMP_WAIT_POLICY=passive GOMP_SPINCOUNT=10000")
+labels=(defaults active)
+assignments=("" "OMP_WAIT_POLICY=active")
 bench_args=()
 while [ $# -gt 0 ]; do
   case "$1" in

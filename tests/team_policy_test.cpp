@@ -30,8 +30,9 @@ TEST(TeamPolicy, SettlesOnTheFasterModeAndProbesTheOtherEverLessOften) {
   TeamPolicy policy;
   EXPECT_FALSE(policy.serial()) << "a kernel starts on its threads";
   // Alone on the machine: the threads are 1.5 times faster. Only the probes
-  // run serially: kProbe steps after 256, 512, 1024, 2048, then every 4096.
-  const std::uint64_t steps = 256 + 512 + 1024 + 2048 + 4 * 4096 + 8 * TeamPolicy::kProbe;
+  // run serially: kProbe steps after 16, 64, 256 and 1024 steps, then every 4096.
+  static_assert(TeamPolicy::kFirstInterval == 16 && TeamPolicy::kLongestInterval == 4096);
+  const std::uint64_t steps = 16 + 64 + 256 + 1024 + 4 * 4096 + 8 * TeamPolicy::kProbe;
   EXPECT_EQ(run(policy, steps, 1.0, 1.5), 8u * TeamPolicy::kProbe);
   EXPECT_FALSE(policy.serial());
   EXPECT_EQ(policy.switches(), 0u);
@@ -44,12 +45,13 @@ TEST(TeamPolicy, GoesSerialWhenTheThreadsCollapseAndBackWhenTheLoadGoes) {
   TeamPolicy policy;
   // Another process takes a core: the threads' steps take 3 times one thread's.
   run(policy, TeamPolicy::kFirstInterval + TeamPolicy::kProbe, 3.0, 1.0);
-  EXPECT_TRUE(policy.serial()) << "the first probe finds one thread faster";
+  EXPECT_TRUE(policy.serial()) << "the first probe, 32 steps in, finds one thread faster";
   EXPECT_EQ(policy.switches(), 1u);
-  // While it lasts, the threads run only in the probes.
+  // While it lasts, the threads run only in the probes: after 16, 64, 256,
+  // 1024 and then every 4096 steps, 8 of them in 20000 steps.
   const std::uint64_t steps = 20000;
   const std::uint64_t serial = run(policy, steps, 3.0, 1.0);
-  EXPECT_GT(serial, steps - 8 * TeamPolicy::kProbe);
+  EXPECT_GE(serial, steps - 8 * TeamPolicy::kProbe);
   EXPECT_TRUE(policy.serial());
   // The load goes: a probe whose window before it holds only the new times
   // goes back, at most two intervals on.

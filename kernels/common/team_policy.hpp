@@ -9,14 +9,17 @@
 // runs 1.4 to 2.4 times faster (results/README.md, "Two threads under
 // load"); at N ~ 100 the barriers cost more than the second thread gives.
 //
-// TeamMode::adaptive (shearbench/kernels/kernel.hpp) runs the chosen mode and, every `interval` steps,
-// kProbe steps of the other; it switches when the other's kProbe steps took
-// less than kSwitchBelow of the chosen mode's last kProbe, and otherwise
-// doubles the interval (from kFirstInterval up to kLongestInterval), so that
-// the probing costs at most kProbe / kLongestInterval of the steps once the
-// choice is settled (under 1 % where one mode is twice as fast as the other)
-// and a change of load is found within kLongestInterval steps. A window holds
-// whole steps of every kind (rebuild and sampled steps fall in both alike).
+// TeamMode::adaptive (shearbench/kernels/kernel.hpp) runs the chosen mode and,
+// every `interval` steps, kProbe steps of the other; it switches when the
+// other's kProbe steps took less than kSwitchBelow of the chosen mode's last
+// kProbe. The first probe comes after kFirstInterval = kProbe steps, so that a
+// run of a few hundred steps on a loaded machine is on the faster mode almost
+// from the start; after a switch the interval starts there again (a wrong
+// switch is undone at once), and while the choice stands it grows fourfold,
+// up to kLongestInterval. The probes then cost kProbe / kLongestInterval of
+// the steps (under 1 % where one mode is twice as fast as the other), and a
+// change of load is found within kLongestInterval steps. A window holds whole
+// steps of every kind (rebuild and sampled steps fall in both alike).
 // TeamMode::parallel always runs the T threads, TeamMode::serial always their
 // work in turn on one thread.
 // Times in seconds of wall clock.
@@ -31,7 +34,7 @@ namespace shearbench::common {
 class TeamPolicy {
  public:
   static constexpr int kProbe = 16;                        // steps per window
-  static constexpr std::uint64_t kFirstInterval = 256;     // steps between probes, at first
+  static constexpr std::uint64_t kFirstInterval = kProbe;  // steps between probes, at first
   static constexpr std::uint64_t kLongestInterval = 4096;  // and at most
   static constexpr double kSwitchBelow = 0.9;              // the other mode must be this much faster
 
@@ -51,7 +54,7 @@ class TeamPolicy {
         interval_ = kFirstInterval;
         ++switches_;
       } else {
-        interval_ = std::min(2 * interval_, kLongestInterval);
+        interval_ = std::min(4 * interval_, kLongestInterval);
       }
       probing_ = false;
       since_probe_ = 0;

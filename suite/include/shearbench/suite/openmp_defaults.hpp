@@ -5,17 +5,20 @@
 //
 // Why defaults at all, and why these: measured on a 2-core machine
 // (scripts/bench_under_load.sh, full steps of every threaded kernel at N = 108
-// and 10976, three interleaved rounds) with one other CPU-bound process, 2
-// threads ran at 0.33 to 0.49 of 1 thread's rate at N = 10976 (0.04 to 0.07 at
-// N = 108) with passive waiting after a short spin (OMP_WAIT_POLICY=passive,
-// GOMP_SPINCOUNT=10000), 0.26 to 0.39 (0.08 to 0.16) with libgomp's unset
-// policy (300000 spins, then sleep) and 0.59 to 0.83 (0.13 to 0.27) with active
-// waiting: a thread that sleeps at a barrier gives its core to the other
-// process and waits a scheduler slice to get it back, at every step. Alone, the
-// three did not differ beyond the noise. Active waiting is the least bad; no
-// setting kept 2 threads at 1 thread's rate under load (results/README.md).
-// When more threads than cores run, libgomp itself cuts an active spin to 1000.
-//
+// and 10976, three interleaved rounds; results/README.md, "Two threads under
+// load"). With one other CPU-bound process, a 2-thread step waits at every
+// barrier for a thread the scheduler has taken off its core: with a team that
+// always runs on its threads, 2 threads ran at 0.38 to 0.46 of 1 thread's rate
+// at N = 10976 with passive waiting after a short spin (OMP_WAIT_POLICY=passive,
+// GOMP_SPINCOUNT=10000) and 0.58 to 0.95 with active waiting. The kernels'
+// adaptive team (kernels/common/team_policy.hpp) then runs the threads' work on
+// one thread; a worker that waits actively spins on its idle core all the
+// while and competes with that thread and the other process, one that sleeps
+// does not: with the adaptive team, 2 threads ran at 0.87 to 1.17 of 1 thread
+// with passive waiting and 0.76 to 0.93 with active waiting. Alone the two did
+// not differ beyond the noise (1.38 to 1.49 and 1.38 to 1.44). Passive waiting
+// after 10000 spins is the default; cells-coloured, which has no adaptive team,
+// loses under load with it (0.36 against 0.62 with active waiting).
 // How: libgomp reads its environment once, when it is loaded, before main()
 // runs, so setting a variable in main is too late. apply_openmp_defaults(),
 // called first thing in main, sets the defaults the user has not set and
@@ -47,12 +50,13 @@ struct OpenMPDefault {
 
 // The program's defaults: the single place where their values are chosen.
 inline constexpr std::array<OpenMPDefault, 3> kOpenMPDefaults{{
-    {"OMP_WAIT_POLICY", "active",
-     "a thread waiting at a barrier keeps its core: under load, one that sleeps loses it to the other process for a "
-     "time slice at every step (measured: the slowest of the settings tried)"},
-    {"GOMP_SPINCOUNT", "30000000000",
-     "libgomp's own spin count for active waiting, stated so that the record shows it (libgomp lowers it to 1000 by "
-     "itself when more threads than cores run)"},
+    {"OMP_WAIT_POLICY", "passive",
+     "an idle worker sleeps instead of spinning: under load the kernels' adaptive team runs a step's work on one "
+     "thread, and a spinning worker would take CPU from it and from the other process (measured: 2 threads at 0.87 to "
+     "1.17 of 1 thread under load, against 0.76 to 0.93 with active waiting; alone, no difference)"},
+    {"GOMP_SPINCOUNT", "10000",
+     "a short spin before sleeping, so that the barriers of a step on an idle machine rarely sleep (measured as fast "
+     "as active waiting alone)"},
     {"OMP_PROC_BIND", "false",
      "threads are not bound to cores, so the scheduler can move one away from a core another process is using"},
 }};
