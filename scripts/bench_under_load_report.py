@@ -48,12 +48,17 @@ def by_kernel(values):
     return table
 
 
-def openmp_of(paths):
-    settings = set()
+def context_of(paths, key):
+    """The distinct values of one context entry over the runs, joined."""
+    values = set()
     for path in paths:
         with open(path) as handle:
-            settings.add(json.load(handle).get("context", {}).get("openmp", "not recorded"))
-    return "; ".join(sorted(settings))
+            values.add(str(json.load(handle).get("context", {}).get(key, "not recorded")))
+    return "; ".join(sorted(values))
+
+
+def openmp_of(paths):
+    return context_of(paths, "openmp")
 
 
 def report(folder, alpha, max_spread):
@@ -61,6 +66,10 @@ def report(folder, alpha, max_spread):
     values = {key: by_kernel(load_values(paths, COUNTER)[0]) for key, paths in found.items()}
     settings = sorted({setting for _, setting in found}, key=lambda s: (s != "defaults", s))
     lines = [f"# Two threads against one, alone and under load ({COUNTER}, higher is better)", ""]
+    every = [path for paths in found.values() for path in paths]
+    lines.append(f"Benchmark build: git {context_of(every, 'git_revision')}; the kernels' team: "
+                 f"{context_of(every, 'team')} (`--team`; not recorded before the adaptive team existed).")
+    lines.append("")
     lines.append("OpenMP settings each case ran with (from the benchmark context):")
     lines.append("")
     for (load, setting), paths in sorted(found.items()):
