@@ -74,6 +74,18 @@ KernelRun run_kernel(const KernelInfo& info, const Prepared& p, int steps, int t
   return run;
 }
 
+// Two runs of the same steps: the same state, samples and counts, bit for bit.
+void expect_bitwise_equal(const KernelRun& run, const KernelRun& expected) {
+  EXPECT_EQ(run.state.position, expected.state.position);
+  EXPECT_EQ(run.state.velocity, expected.state.velocity);
+  EXPECT_EQ(run.state.contacts, expected.state.contacts);
+  EXPECT_EQ(run.stress_sum, expected.stress_sum);
+  EXPECT_EQ(run.profile_velocity_sum, expected.profile_velocity_sum);
+  EXPECT_EQ(run.contacts, expected.contacts);
+  EXPECT_EQ(run.counters.rebuilds, expected.counters.rebuilds);
+  EXPECT_EQ(run.counters.contact_updates, expected.counters.contact_updates);
+}
+
 TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThreadRunAtSmallN) {
   // Rebuilt every step, and with a skin (the list kept between rebuilds).
   const BoxCase cases[] = {{256, 0.0, 2.0, 10}, {500, 0.3, 2.06, 60}};
@@ -92,15 +104,7 @@ TEST(KernelThreadCounts, EveryThreadedKernelOnTwoToFourThreadsIsBitwiseItsOneThr
       EXPECT_GE(one.counters.rebuilds, 2u);
       for (int threads = 2; threads <= std::min(info.max_threads, 4); ++threads) {
         SCOPED_TRACE(std::to_string(threads) + " threads against 1");
-        const KernelRun many = run_kernel(info, p, c.steps, threads);
-        EXPECT_EQ(many.state.position, one.state.position);
-        EXPECT_EQ(many.state.velocity, one.state.velocity);
-        EXPECT_EQ(many.state.contacts, one.state.contacts);
-        EXPECT_EQ(many.stress_sum, one.stress_sum);
-        EXPECT_EQ(many.profile_velocity_sum, one.profile_velocity_sum);
-        EXPECT_EQ(many.contacts, one.contacts);
-        EXPECT_EQ(many.counters.rebuilds, one.counters.rebuilds);
-        EXPECT_EQ(many.counters.contact_updates, one.counters.contact_updates);
+        expect_bitwise_equal(run_kernel(info, p, c.steps, threads), one);
       }
     }
   }
@@ -175,13 +179,8 @@ TEST(KernelThreadCounts, TheSerialTeamIsTheParallelTeamBitwise) {
         EXPECT_EQ(parallel.counters.serial_steps, 0u);
         EXPECT_EQ(serial.counters.serial_steps, static_cast<std::uint64_t>(c.steps));
         EXPECT_GE(serial.counters.rebuilds, 2u);
-        EXPECT_EQ(serial.state.position, parallel.state.position);
-        EXPECT_EQ(serial.state.velocity, parallel.state.velocity);
-        EXPECT_EQ(serial.state.contacts, parallel.state.contacts);
+        expect_bitwise_equal(serial, parallel);
         EXPECT_EQ(serial.state.continuation, parallel.state.continuation);
-        EXPECT_EQ(serial.stress_sum, parallel.stress_sum);
-        EXPECT_EQ(serial.profile_velocity_sum, parallel.profile_velocity_sum);
-        EXPECT_EQ(serial.contacts, parallel.contacts);
       }
     }
   }
