@@ -169,14 +169,14 @@ class ListChassis {
     if constexpr (Sample) kernel.block_samples_.reset();
     // The policy measures the machine, not the state: it outlives loads.
     if (team_policy_.mode() != kernel.setup_.team) team_policy_ = TeamPolicy(kernel.setup_.team);
-    const bool serial = kernel.setup_.threads > 1 && team_policy_.serial();
-    const auto start = std::chrono::steady_clock::now();
+    // Only a team has two modes to time: one thread reads no clock here.
+    const bool team = kernel.setup_.threads > 1;
+    const bool serial = team && team_policy_.serial();
+    const auto start = team ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     const std::uint64_t contacts =
         step_owner_ranges<Sample>(kernel.setup_.threads, serial, kernel.range_results_, range_step,
                                   kernel.setup_.time_phases ? &kernel.phase_times_ : nullptr);
-    if (kernel.setup_.threads > 1) {
-      team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
+    if (team) team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     kernel.step_ = next_step;
     ++kernel.counters_.steps;
     if (serial) ++kernel.counters_.serial_steps;
