@@ -299,7 +299,7 @@ void register_phase_benchmarks(const std::vector<double>& sizes, const std::vect
 }
 
 // Takes --phases and --team out of argv before Google Benchmark sees it.
-bool take_phases_flag(int& argc, char** argv) {
+bool take_run_flags(int& argc, char** argv) {
   bool phases = false;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
@@ -393,7 +393,7 @@ int main(int argc, char** argv) {
   // First: libgomp has read its environment already; this may re-execute the program once.
   apply_openmp_defaults(argv, "shearbench_bench");
   const std::string arguments = benchmark_arguments(argc, argv);  // before the suite's flags are taken out
-  const bool phases = take_phases_flag(argc, argv);
+  const bool phases = take_run_flags(argc, argv);
   const auto [sizes, fractions, features, schemes] = take_scene_flags(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
@@ -416,7 +416,7 @@ int main(int argc, char** argv) {
     }
   }
   // The cost of every contact scheme on every kernel that implements
-  // it, full steps of the issue-3 scene at N ~ 1e4, phi = 0.6, one thread.
+  // it, full steps of the main benchmark's scene at N ~ 1e4, phi = 0.6, one thread.
   for (const KernelInfo& info : registered_kernels()) {
     if (!schemes) break;
     for (const NamedScheme& named : kContactSchemes) {
