@@ -169,7 +169,7 @@ TEST(KernelThreadCounts, TheSerialTeamIsTheParallelTeamBitwise) {
   const BoxCase cases[] = {{1372, 0.0, 2.06, 8}, {500, 0.3, 2.06, 60}};
   for (const BoxCase& c : cases) {
     const Prepared p = sheared_box(c);
-    for (const std::string_view name : {"aos", "soa", "simd", "simd-float"}) {
+    for (const std::string_view name : {"aos", "soa", "simd", "simd-float", "cells-coloured"}) {
       const KernelInfo& info = find_kernel(name);
       for (int threads = 2; threads <= 3; ++threads) {
         SCOPED_TRACE(std::string(name) + ", N = " + std::to_string(c.particles) + ", " + std::to_string(threads) +

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -94,7 +95,7 @@ void ColouredCellKernel::load(const SystemState& state) {
   } else {
     rebuild(0, 1, offset);
   }
-  for (int t = 0; t < setup_.threads; ++t) build_pairs(t, threads_[0]);
+  for (int t = 0; t < setup_.threads; ++t) build_pairs(t, setup_.threads, threads_[0]);
   const std::vector<std::uint32_t> slot_of = common::slots_of(particles_.id);
   std::vector<std::uint32_t> per_row(n, 0);
   for (const ContactRecord& c : state.contacts) ++per_row[std::min(slot_of[c.i], slot_of[c.j])];
@@ -257,7 +258,10 @@ void ColouredCellKernel::rebuild(int thread, int threads, double offset) {
     build_step_ = step_;
     split_colours(setup_.threads);
     std::vector<HistoryEntry> overflow;
-    for (const ThreadScratch& t : threads_) overflow.insert(overflow.end(), t.overflow.begin(), t.overflow.end());
+    for (int t = 0; t < threads; ++t) {
+      const ThreadScratch& s = threads_[static_cast<std::size_t>(t)];
+      overflow.insert(overflow.end(), s.overflow.begin(), s.overflow.end());
+    }
     if (!overflow.empty()) grow_history(overflow);
   }
 }
@@ -698,34 +702,29 @@ void ColouredCellKernel::renumber_stamps_if_needed() {
   }
 }
 
-// The candidate pairs of the bases this thread evaluates (its runs of every
-// colour), right after a rebuild; each unit's list is written by the thread
+// The candidate pairs of the bases this member evaluates (its runs of every
+// colour), right after a rebuild; each unit's list is written by the member
 // that reads it, so no barrier is needed before the evaluation.
-void ColouredCellKernel::build_pairs(int thread, ThreadScratch& scratch) {
+void ColouredCellKernel::build_pairs(int member, int members, ThreadScratch& scratch) {
   const auto& colours = grid_.colours();
   const double build_offset = setup_.box.offset(build_step_, setup_.dt);
   for (std::size_t c = 0; c < colours.size(); ++c) {
-    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(setup_.threads + 1)];
-    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-      build_unit_pairs(colours[c][k], build_offset, scratch);
-    }
+    const auto [first, last] = bases_of(c, member, members);
+    for (std::uint32_t k = first; k < last; ++k) build_unit_pairs(colours[c][k], build_offset, scratch);
   }
 }
 
-// Every colour in turn, this thread's run of its bases, a barrier after each
-// colour. Called by every thread of the team. `clock` laps the pair loop and
+// Every colour in turn, this member's run of its bases, a barrier after each
+// colour. Called by every member of the team. `clock` laps the pair loop and
 // each barrier wait (2 clock reads per colour when enabled).
 template <class F>
-void ColouredCellKernel::evaluate_colours(int thread, double offset, ThreadScratch& scratch,
+void ColouredCellKernel::evaluate_colours(int member, int members, double offset, ThreadScratch& scratch,
                                           common::PhaseClock& clock) {
   const auto& colours = grid_.colours();
-  const int threads = setup_.threads;
   for (std::size_t c = 0; c < colours.size(); ++c) {
     const std::vector<std::uint32_t>& rows = colours[c];
-    const std::uint32_t* split = &colour_split_[c * static_cast<std::size_t>(threads + 1)];
-    for (std::uint32_t k = split[thread]; k < split[thread + 1]; ++k) {
-      process_unit<F>(rows[k], offset, scratch);
-    }
+    const auto [first, last] = bases_of(c, member, members);
+    for (std::uint32_t k = first; k < last; ++k) process_unit<F>(rows[k], offset, scratch);
     clock.lap(&KernelPhaseTimes::pair_loop);
 #pragma omp barrier
     clock.lap(&KernelPhaseTimes::barrier);
@@ -755,28 +754,38 @@ template <class F>
 StepSample ColouredCellKernel::step_with() {
   using P = KernelPhaseTimes;
   constexpr bool Sample = F::sampled;
-  const int threads = setup_.threads;
   const std::size_t blocks = block_samples_.size();
-  common::ExactTeam team(threads);  // before anything changes
+  // The team of this step: the kernel's threads, or (TeamMode::serial, or
+  // adaptive when measured faster) one member that does their work in turn:
+  // every unit of a colour in the threads' order, the same step bit for bit,
+  // since each particle's force is summed in colour order whatever the split.
+  if (team_policy_.mode() != setup_.team) team_policy_ = common::TeamPolicy(setup_.team);
+  const bool team = setup_.threads > 1;  // only a team has two modes to time
+  const bool serial = team && team_policy_.serial();
+  const int members = serial ? 1 : setup_.threads;
+  const auto start = team ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  common::ExactTeam exact(members);  // before anything changes
   renumber_stamps_if_needed();
 
-  // With setup_.time_phases, clock reads per step and thread: 4 (5 on the
-  // thread that runs the single) plus 2 per colour, plus 1 on a rebuild step
+  // With setup_.time_phases, clock reads per step and member: 4 (5 on the
+  // member that runs the single) plus 2 per colour, plus 1 on a rebuild step
   // and 1 on a sampled step, and 2 or 3 after the region. The rebuild's own
   // barriers count as rebuild time.
-#pragma omp parallel num_threads(threads)
-  if (!team.short_team()) {
-    const int thread = omp_get_thread_num();
-    ThreadScratch& scratch = threads_[static_cast<std::size_t>(thread)];
+#pragma omp parallel num_threads(members)
+  if (!exact.short_team()) {
+    const int member = omp_get_thread_num();
+    ThreadScratch& scratch = threads_[static_cast<std::size_t>(member)];
     common::PhaseClock clock(setup_.time_phases);
-    scratch.max_displacement_squared = kick_drift(range_begin(thread, threads), range_begin(thread + 1, threads));
+    scratch.max_displacement_squared = kick_drift(range_begin(member, members), range_begin(member + 1, members));
     clock.lap(&P::integration);
 #pragma omp barrier
     clock.lap(&P::barrier);
 #pragma omp single
     {
       double max_squared = 0.0;
-      for (const ThreadScratch& t : threads_) max_squared = std::max(max_squared, t.max_displacement_squared);
+      for (int t = 0; t < members; ++t) {
+        max_squared = std::max(max_squared, threads_[static_cast<std::size_t>(t)].max_displacement_squared);
+      }
       ++step_;
       ++counters_.steps;
       stale_ = cells_may_be_stale(max_squared);
@@ -785,11 +794,11 @@ StepSample ColouredCellKernel::step_with() {
     clock.lap(&P::barrier);
     const double offset = setup_.box.offset(step_, setup_.dt);  // step_ is the new step here
     if (stale_) {
-      rebuild(thread, threads, offset);
-      build_pairs(thread, scratch);
+      rebuild(member, members, offset);
+      build_pairs(member, members, scratch);
       clock.lap(&P::rebuild);
     }
-    evaluate_colours<F>(thread, offset, scratch, clock);
+    evaluate_colours<F>(member, members, offset, scratch, clock);
     if constexpr (Sample) {
       const auto count = static_cast<std::ptrdiff_t>(blocks);
 #pragma omp for schedule(static)
@@ -798,7 +807,7 @@ StepSample ColouredCellKernel::step_with() {
     }
     if (clock.enabled()) scratch.phase_times = clock.times();
   }
-  team.rethrow_if_short();
+  exact.rethrow_if_short();
   common::PhaseClock clock(setup_.time_phases);
   const std::uint64_t contacts = finish_evaluation();
   clock.lap(&P::net_forces);
@@ -814,11 +823,13 @@ StepSample ColouredCellKernel::step_with() {
   result.contacts = contacts;
   if (clock.enabled()) {
     KernelPhaseTimes region;
-    for (const ThreadScratch& t : threads_) region += t.phase_times;
-    for (const KernelPhase& phase : kKernelPhases) region.*phase.seconds /= threads;
+    for (int t = 0; t < members; ++t) region += threads_[static_cast<std::size_t>(t)].phase_times;
+    for (const KernelPhase& phase : kKernelPhases) region.*phase.seconds /= members;
     phase_times_ += region;
     phase_times_ += clock.times();
   }
+  if (serial) ++counters_.serial_steps;
+  if (team) team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return result;
 }
 
@@ -836,7 +847,7 @@ void ColouredCellKernel::forces_with() {
   if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     common::PhaseClock untimed(false);
-    evaluate_colours<F>(thread, offset, threads_[static_cast<std::size_t>(thread)], untimed);
+    evaluate_colours<F>(thread, setup_.threads, offset, threads_[static_cast<std::size_t>(thread)], untimed);
   }
   team.rethrow_if_short();
   finish_evaluation();

@@ -71,6 +71,14 @@
 // base (contact virial) and per block of 256 slots (kinetic, profile) and added
 // in index order.
 //
+// The team (common/team_policy.hpp). Because of that, a step of a T-thread
+// kernel can run on one member that does the T threads' work in turn: their
+// kick ranges, the rebuild's parts, each colour's runs in thread order, the
+// sample blocks. The split stays the T threads' one, so the two modes
+// alternate freely, and the adaptive team takes whichever it measures faster
+// (one thread, when another process holds a core and a T-thread step would
+// wait at every colour's barrier for a thread taken off its core).
+//
 // History (pair_history.hpp): the f of each contact lives in the row of the
 // pair's lower storage slot, keyed by the higher slot, in one of two tables
 // (last step's, read; this step's, written). A re-sort moves every entry to
@@ -87,6 +95,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <shearbench/kernels/kernel.hpp>
@@ -96,6 +105,7 @@
 #include "common/block_samples.hpp"
 #include "common/contact_coefficients.hpp"
 #include "common/phase_clock.hpp"
+#include "common/team_policy.hpp"
 
 namespace shearbench {
 
@@ -170,13 +180,13 @@ class ColouredCellKernel {
   template <class F>
   void forces_with();
   template <class F>
-  void evaluate_colours(int thread, double offset, ThreadScratch& scratch, common::PhaseClock& clock);
+  void evaluate_colours(int member, int members, double offset, ThreadScratch& scratch, common::PhaseClock& clock);
   std::uint64_t finish_evaluation();
   void renumber_stamps_if_needed();
   [[nodiscard]] bool cells_may_be_stale(double max_displacement_squared) const;
   double kick_drift(std::size_t first, std::size_t last);
   void rebuild(int thread, int threads, double offset);
-  void build_pairs(int thread, ThreadScratch& scratch);
+  void build_pairs(int member, int members, ThreadScratch& scratch);
   void build_unit_pairs(std::uint32_t base, double build_offset, ThreadScratch& scratch);
   template <class F>
   void process_unit(std::uint32_t base, double offset, ThreadScratch& scratch);
@@ -186,6 +196,17 @@ class ColouredCellKernel {
   void sample_block(std::size_t block);
   void grow_history(const std::vector<cells_coloured::HistoryEntry>& overflow);
   void split_colours(int threads);
+
+  // The bases of colour c that member `member` of a team of `members` runs:
+  // its thread's run (members = setup_.threads), or all the threads' runs in
+  // their order (one member).
+  [[nodiscard]] std::pair<std::uint32_t, std::uint32_t> bases_of(std::size_t c, int member,
+                                                                 int members) const noexcept {
+    const auto threads = static_cast<std::size_t>(setup_.threads);
+    const std::uint32_t* split = &colour_split_[c * (threads + 1)];
+    const auto m = static_cast<std::size_t>(member), all = static_cast<std::size_t>(members);
+    return {split[m * threads / all], split[(m + 1) * threads / all]};
+  }
 
   [[nodiscard]] std::size_t range_begin(int thread, int threads) const noexcept {
     return particles_.id.size() * static_cast<std::size_t>(thread) / static_cast<std::size_t>(threads);
@@ -222,6 +243,7 @@ class ColouredCellKernel {
   std::vector<ThreadScratch> threads_;
   common::BlockSamples block_samples_;
   bool stale_ = false;
+  common::TeamPolicy team_policy_;  // of setup_.team; measures the machine, so it outlives loads
 
   KernelCounters counters_;
   KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
