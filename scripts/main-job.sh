@@ -76,4 +76,21 @@ build/release/suite/bench/shearbench_bench --phases --sizes=10976,108000 --fract
 python3 scripts/bench_stamp.py results/phases.json.tmp
 mv results/phases.json.tmp results/phases.json
 python3 scripts/phase_report.py results/phases.json results
+
+# Two threads against one, alone and beside one shell busy loop (one other
+# CPU-bound process on this 2-core machine), with the program's OpenMP defaults
+# and with active waiting, three interleaved rounds: the kernels' adaptive team
+# and the fixed one (--team=parallel), at N = 10976 and at the paper's N = 108.
+under_load() {  # NAME N [BENCH_ARGS...]
+  local name=$1 n=$2
+  shift 2
+  rm -rf "build/under_load/$name"
+  bash scripts/bench_under_load.sh --out "build/under_load/$name" --n "$n" --rounds 3 -- "$@" >/dev/null
+  mkdir -p results/under_load
+  mv "build/under_load/$name/under_load.md" "results/under_load/$name.md"
+}
+under_load adaptive_team_N10976 10976
+under_load adaptive_team_N108 108
+under_load fixed_team_N10976 10976 --team=parallel
+under_load fixed_team_N108 108 --team=parallel
 echo "main job: results/ holds the files listed in results/README.md"

@@ -373,6 +373,7 @@ TEST(Summary, AResumeReportsThisInvocationsStepsTimeAndRateBesideTheWholeRuns) {
   EXPECT_EQ(one["invocation_steps"], 100) << one;
   EXPECT_EQ(one["invocation_wall_seconds"], one["wall_seconds"]) << one;
   EXPECT_EQ(one["invocation_particle_steps_per_second"], one["particle_steps_per_second"]) << one;
+  EXPECT_EQ(one["invocation_serial_steps"], 0) << "one thread has no team: " << one;
 
   const Outcome second = run_in(scratch.path(), flags + " --json --steps 160 --kernel soa");
   ASSERT_EQ(second.status, 0) << second.output;
@@ -405,6 +406,19 @@ TEST(Summary, AResumeReportsThisInvocationsStepsTimeAndRateBesideTheWholeRuns) {
   EXPECT_EQ(four["invocation_wall_seconds"], 0.0) << four;
   EXPECT_TRUE(four["invocation_particle_steps_per_second"].is_null()) << four;
   EXPECT_GT(four["particle_steps_per_second"].get<double>(), 0.0) << four;
+}
+
+// A 2-thread run's summary counts the steps its adaptive team ran on one
+// thread; which ones depends on the machine's load, so only the bound is fixed.
+TEST(Summary, CountsTheStepsOfATeamThatRanOnOneThread) {
+  Scratch scratch;
+  const Outcome run = run_in(scratch.path(),
+                             "shear --n 108 --phi 0.3 --packing-sweeps 10 --quiet --json --steps 200 "
+                             "--kernel soa --threads 2");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const auto summary = nlohmann::json::parse(run.output);
+  ASSERT_TRUE(summary["invocation_serial_steps"].is_number_unsigned()) << summary;
+  EXPECT_LE(summary["invocation_serial_steps"].get<std::uint64_t>(), 200u) << summary;
 }
 
 // summary.json (and --json) report where this invocation's kernel time went,

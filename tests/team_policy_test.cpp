@@ -30,15 +30,33 @@ TEST(TeamPolicy, SettlesOnTheFasterModeAndProbesTheOtherEverLessOften) {
   TeamPolicy policy;
   EXPECT_FALSE(policy.serial()) << "a kernel starts on its threads";
   // Alone on the machine: the threads are 1.5 times faster. Only the probes
-  // run serially: kProbe steps after 16, 64, 256 and 1024 steps, then every 4096.
+  // run serially, after 16, 64, 256 and 1024 steps, then every 4096; each
+  // ends when it has lost, its 10th step of 1.5 passing 0.9 of 16 steps of 1.
+  static_assert(TeamPolicy::kProbe == 16 && TeamPolicy::kSwitchBelow == 0.9);
   static_assert(TeamPolicy::kFirstInterval == 16 && TeamPolicy::kLongestInterval == 4096);
-  const std::uint64_t steps = 16 + 64 + 256 + 1024 + 4 * 4096 + 8 * TeamPolicy::kProbe;
-  EXPECT_EQ(run(policy, steps, 1.0, 1.5), 8u * TeamPolicy::kProbe);
+  constexpr std::uint64_t probe = 10;
+  const std::uint64_t steps = 16 + 64 + 256 + 1024 + 4 * 4096 + 8 * probe;
+  EXPECT_EQ(run(policy, steps, 1.0, 1.5), 8u * probe);
   EXPECT_FALSE(policy.serial());
   EXPECT_EQ(policy.switches(), 0u);
-  // Steady state: the probes cost kProbe of every kLongestInterval + kProbe steps.
-  const std::uint64_t probed = run(policy, 10 * (TeamPolicy::kLongestInterval + TeamPolicy::kProbe), 1.0, 1.5);
-  EXPECT_EQ(probed, 10u * TeamPolicy::kProbe);
+  // Steady state: the probes cost `probe` of every kLongestInterval + probe steps.
+  const std::uint64_t probed = run(policy, 10 * (TeamPolicy::kLongestInterval + probe), 1.0, 1.5);
+  EXPECT_EQ(probed, 10u * probe);
+}
+
+TEST(TeamPolicy, AProbeEndsAsSoonAsItHasLost) {
+  // A mode 10 times slower: its 2nd probe step passes 0.9 of the chosen
+  // window, so each probe costs 2 steps of it, not kProbe.
+  TeamPolicy policy;
+  const std::uint64_t steps = 16 + 2 + 64 + 2 + 256 + 2;
+  EXPECT_EQ(run(policy, steps, 1.0, 10.0), 6u);
+  EXPECT_FALSE(policy.serial());
+  // A probe that wins runs all its kProbe steps: after the first 16 steps,
+  // kProbe serial steps, then the switch.
+  TeamPolicy collapsed;
+  EXPECT_EQ(run(collapsed, 16 + TeamPolicy::kProbe, 10.0, 1.0), static_cast<std::uint64_t>(TeamPolicy::kProbe));
+  EXPECT_TRUE(collapsed.serial());
+  EXPECT_EQ(collapsed.switches(), 1u);
 }
 
 TEST(TeamPolicy, GoesSerialWhenTheThreadsCollapseAndBackWhenTheLoadGoes) {
@@ -48,10 +66,11 @@ TEST(TeamPolicy, GoesSerialWhenTheThreadsCollapseAndBackWhenTheLoadGoes) {
   EXPECT_TRUE(policy.serial()) << "the first probe, 32 steps in, finds one thread faster";
   EXPECT_EQ(policy.switches(), 1u);
   // While it lasts, the threads run only in the probes: after 16, 64, 256,
-  // 1024 and then every 4096 steps, 8 of them in 20000 steps.
+  // 1024 and then every 4096 steps, 8 of them in 20000 steps, of 5 steps each
+  // (the 5th step of 3 passes 0.9 of 16 steps of 1).
   const std::uint64_t steps = 20000;
   const std::uint64_t serial = run(policy, steps, 3.0, 1.0);
-  EXPECT_GE(serial, steps - 8 * TeamPolicy::kProbe);
+  EXPECT_EQ(serial, steps - 8 * 5);
   EXPECT_TRUE(policy.serial());
   // The load goes: a probe whose window before it holds only the new times
   // goes back, at most two intervals on.

@@ -12,14 +12,17 @@
 // TeamMode::adaptive (shearbench/kernels/kernel.hpp) runs the chosen mode and,
 // every `interval` steps, kProbe steps of the other; it switches when the
 // other's kProbe steps took less than kSwitchBelow of the chosen mode's last
-// kProbe. The first probe comes after kFirstInterval = kProbe steps, so that a
-// run of a few hundred steps on a loaded machine is on the faster mode almost
-// from the start; after a switch the interval starts there again (a wrong
-// switch is undone at once), and while the choice stands it grows fourfold,
-// up to kLongestInterval. The probes then cost kProbe / kLongestInterval of
-// the steps (under 1 % where one mode is twice as fast as the other), and a
-// change of load is found within kLongestInterval steps. A window holds whole
-// steps of every kind (rebuild and sampled steps fall in both alike).
+// kProbe. A probe ends as soon as it has lost: once its steps have taken
+// kSwitchBelow of the chosen window, more steps can only add time, so the
+// whole probe would decide the same, and a mode 3 times slower costs 5 of its
+// steps instead of 16. The first probe comes after kFirstInterval = kProbe
+// steps, so that a run of a few hundred steps on a loaded machine is on the
+// faster mode almost from the start; after a switch the interval starts there
+// again (a wrong switch is undone at once), and while the choice stands it
+// grows fourfold, up to kLongestInterval. The probes then cost at most kProbe
+// / kLongestInterval of the steps, and a change of load is found within
+// kLongestInterval steps. A window holds whole steps of every kind (rebuild
+// and sampled steps fall in both alike).
 // TeamMode::parallel always runs the T threads, TeamMode::serial always their
 // work in turn on one thread.
 // Times in seconds of wall clock.
@@ -48,8 +51,9 @@ class TeamPolicy {
     if (mode_ != TeamMode::adaptive) return;
     if (probing_) {
       other_seconds_ += seconds;
-      if (++window_steps_ < kProbe) return;
-      if (other_seconds_ < kSwitchBelow * chosen_seconds_) {
+      const bool lost = other_seconds_ >= kSwitchBelow * chosen_seconds_;
+      if (++window_steps_ < kProbe && !lost) return;
+      if (!lost) {
         serial_ = !serial_;
         interval_ = kFirstInterval;
         ++switches_;

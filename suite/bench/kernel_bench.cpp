@@ -19,7 +19,8 @@
 // default, as in the program: a 2-thread kernel runs its threads' work on one
 // thread where it measures that faster; kernels/common/team_policy.hpp) or,
 // with --team=parallel, always on its threads. The counter serial_step_share
-// is the share of the timed steps that ran on one thread.
+// is the share of the timed steps that ran on one thread. Each kernel's first
+// 64 steps are untimed (warm_up below), for every kernel and thread count.
 //
 // Usage: shearbench_bench [--sizes=108,10976,108000] [--fractions=0.3,0.5,0.6] [--features | --schemes | --phases]
 //                         [--team=adaptive|parallel] [google benchmark flags, e.g. --benchmark_repetitions=3]
@@ -95,6 +96,21 @@ enum class Mode { full_step, force_only };
 
 TeamMode team_mode = TeamMode::adaptive;  // --team
 
+// A kernel's first steps after it is made, run untimed and uncounted, then the
+// prepared state loaded again: the first touch of its buffers, the growth of
+// its history tables, and the adaptive team's first choice (its first probe
+// 16 steps in, and the one 16 steps after a switch), which a run pays once at
+// its start. Google Benchmark makes a new kernel for each of its runs, and a
+// run is a few hundred steps, so without this a benchmark would weigh that
+// start 5 to 50 times as much as a study of 10^5 steps does. The policy
+// outlives loads (common/team_policy.hpp): its later probes are timed.
+constexpr int kWarmUpSteps = 64;
+
+void warm_up(Kernel& kernel, const SystemState& start) {
+  for (int s = 0; s < kWarmUpSteps; ++s) kernel.step(false);
+  kernel.load(start);
+}
+
 void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t particles, double phi, int threads,
                 Mode mode, const ContactScheme& scheme = kPlainScheme) {
   const SystemState& start = presheared_state(particles, phi);
@@ -108,6 +124,7 @@ void run_kernel(benchmark::State& state, const std::string& kernel, std::size_t 
     return;
   }
   k->load(start);
+  warm_up(*k, start);
   // A long benchmark would shear the box far from the prepared state (dense
   // boxes stick and localise): restart from it every kRestartSteps, outside the
   // timed region, and count only what the timed steps did.
@@ -253,6 +270,9 @@ void run_phases(benchmark::State& state, const std::string& kernel, std::size_t 
   setup.team = team_mode;
   auto k = make_kernel(kernel, setup);
   k->load(start);
+  warm_up(*k, start);
+  const KernelPhaseTimes warm = k->phase_times();  // phase times and counters are cumulative
+  const std::uint64_t warm_serial_steps = k->counters().serial_steps;
   int since_restart = 0;
   std::uint64_t steps = 0;
   for (auto _ : state) {
@@ -267,10 +287,11 @@ void run_phases(benchmark::State& state, const std::string& kernel, std::size_t 
   }
   const KernelPhaseTimes phases = k->phase_times();
   using benchmark::Counter;
-  state.counters["serial_step_share"] =
-      Counter(static_cast<double>(k->counters().serial_steps) / static_cast<double>(state.iterations()));
+  state.counters["serial_step_share"] = Counter(static_cast<double>(k->counters().serial_steps - warm_serial_steps) /
+                                                static_cast<double>(state.iterations()));
   for (const KernelPhase& phase : kKernelPhases) {
-    state.counters[std::string(phase.name) + "_s"] = Counter(phases.*phase.seconds, Counter::kAvgIterations);
+    state.counters[std::string(phase.name) + "_s"] =
+        Counter(phases.*phase.seconds - warm.*phase.seconds, Counter::kAvgIterations);
   }
   state.counters["particle_steps_per_s"] =
       Counter(static_cast<double>(particles) * static_cast<double>(state.iterations()), Counter::kIsRate);

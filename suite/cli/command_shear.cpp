@@ -123,6 +123,13 @@ void add_shear_command(CLI::App& app) {
                  rate.is_null() ? std::string("no rate") : fmt::format("{:.4g} particle-steps/s", rate.get<double>()));
     }
     fmt::print("\n");
+    if (const auto serial = summary["invocation_serial_steps"].get<std::uint64_t>(); serial > 0) {
+      // The adaptive team measured one thread faster for these steps.
+      fmt::print(
+          "  {} of this invocation's {} steps ran on one thread (the kernel's adaptive team measured the {} "
+          "threads slower: a loaded machine, or a box too small to share)\n",
+          serial, summary["invocation_steps"].get<std::uint64_t>(), s.threads);
+    }
   });
 }
 

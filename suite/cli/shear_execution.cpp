@@ -127,6 +127,7 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
       {"wall_seconds", result.wall_seconds},
       {"particle_steps_per_second", result.particle_steps_per_second},
       {"invocation_steps", result.invocation_steps},
+      {"invocation_serial_steps", result.invocation_serial_steps},
       {"invocation_wall_seconds", result.invocation_wall_seconds},
       {"invocation_particle_steps_per_second", number_or_null(result.invocation_particle_steps_per_second)},
       {"phases", phases_json(result)},

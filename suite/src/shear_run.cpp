@@ -326,6 +326,7 @@ ShearResult ShearRun::result() const {
       p.wall_seconds > 0.0 ? static_cast<double>(scene.particles) * static_cast<double>(p.timed_steps) / p.wall_seconds
                            : 0.0;
   result.invocation_steps = impl_->invocation_steps;
+  result.invocation_serial_steps = impl_->kernel->counters().serial_steps;
   result.invocation_phase_seconds = impl_->kernel->phase_times();
   result.invocation_wall_seconds = impl_->invocation_wall_seconds;
   if (impl_->invocation_steps > 0 && impl_->invocation_wall_seconds > 0.0) {

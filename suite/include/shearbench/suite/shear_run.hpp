@@ -69,6 +69,10 @@ struct ShearResult {
   // The same for this ShearRun object alone (this invocation: the steps since
   // it was started or resumed), which a resumed benchmark must be read by.
   std::uint64_t invocation_steps = 0;
+  // Of those, the steps that a multi-thread kernel's adaptive team ran as its
+  // threads' work in turn on one thread (KernelCounters::serial_steps), where
+  // it measured that faster: a loaded machine, or a box too small to share.
+  std::uint64_t invocation_serial_steps = 0;
   double invocation_wall_seconds = 0.0;
   double invocation_particle_steps_per_second =
       NAN;  // N * invocation_steps / invocation_wall_seconds; NaN without steps
