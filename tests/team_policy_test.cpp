@@ -45,12 +45,17 @@ TEST(TeamPolicy, SettlesOnTheFasterModeAndProbesTheOtherEverLessOften) {
 }
 
 TEST(TeamPolicy, AProbeEndsAsSoonAsItHasLost) {
-  // A mode 10 times slower: its 2nd probe step passes 0.9 of the chosen
-  // window, so each probe costs 2 steps of it, not kProbe.
+  // A mode 10 times slower per step (over kClearlySlower): each probe of it
+  // ends after its first step.
+  static_assert(TeamPolicy::kClearlySlower == 2.0);
   TeamPolicy policy;
-  const std::uint64_t steps = 16 + 2 + 64 + 2 + 256 + 2;
-  EXPECT_EQ(run(policy, steps, 1.0, 10.0), 6u);
+  EXPECT_EQ(run(policy, 16 + 1 + 64 + 1 + 256 + 1, 1.0, 10.0), 3u);
   EXPECT_FALSE(policy.serial());
+  // 1.9 times slower: under kClearlySlower, so the probe runs until its
+  // steps pass 0.9 of the chosen window, 8 steps of 1.9 (15.2 > 14.4).
+  TeamPolicy close;
+  EXPECT_EQ(run(close, 16 + 8 + 64 + 8, 1.0, 1.9), 16u);
+  EXPECT_FALSE(close.serial());
   // A probe that wins runs all its kProbe steps: after the first 16 steps,
   // kProbe serial steps, then the switch.
   TeamPolicy collapsed;
@@ -66,11 +71,11 @@ TEST(TeamPolicy, GoesSerialWhenTheThreadsCollapseAndBackWhenTheLoadGoes) {
   EXPECT_TRUE(policy.serial()) << "the first probe, 32 steps in, finds one thread faster";
   EXPECT_EQ(policy.switches(), 1u);
   // While it lasts, the threads run only in the probes: after 16, 64, 256,
-  // 1024 and then every 4096 steps, 8 of them in 20000 steps, of 5 steps each
-  // (the 5th step of 3 passes 0.9 of 16 steps of 1).
+  // 1024 and then every 4096 steps, 8 of them in 20000 steps, of one step each
+  // (3 times the chosen mode's step is over kClearlySlower).
   const std::uint64_t steps = 20000;
   const std::uint64_t serial = run(policy, steps, 3.0, 1.0);
-  EXPECT_EQ(serial, steps - 8 * 5);
+  EXPECT_EQ(serial, steps - 8);
   EXPECT_TRUE(policy.serial());
   // The load goes: a probe whose window before it holds only the new times
   // goes back, at most two intervals on.

@@ -14,8 +14,12 @@
 // other's kProbe steps took less than kSwitchBelow of the chosen mode's last
 // kProbe. A probe ends as soon as it has lost: once its steps have taken
 // kSwitchBelow of the chosen window, more steps can only add time, so the
-// whole probe would decide the same, and a mode 3 times slower costs 5 of its
-// steps instead of 16. The first probe comes after kFirstInterval = kProbe
+// whole probe would decide the same. It ends too once its steps so far
+// average more than kClearlySlower times the chosen window's: a team that
+// waits for a descheduled thread takes 3 to 10 times one thread's step, so a
+// probe of it costs one step instead of 16. A rebuild step, several times an
+// ordinary one, that falls first in a probe of the faster mode ends it too;
+// that costs only the switch's delay to the next probe. The first probe comes after kFirstInterval = kProbe
 // steps, so that a run of a few hundred steps on a loaded machine is on the
 // faster mode almost from the start; after a switch the interval starts there
 // again (a wrong switch is undone at once), and while the choice stands it
@@ -40,6 +44,7 @@ class TeamPolicy {
   static constexpr std::uint64_t kFirstInterval = kProbe;  // steps between probes, at first
   static constexpr std::uint64_t kLongestInterval = 4096;  // and at most
   static constexpr double kSwitchBelow = 0.9;              // the other mode must be this much faster
+  static constexpr double kClearlySlower = 2.0;            // a probe this much slower per step ends
 
   explicit TeamPolicy(TeamMode mode = TeamMode::adaptive) noexcept : mode_(mode), serial_(mode == TeamMode::serial) {}
 
@@ -51,8 +56,10 @@ class TeamPolicy {
     if (mode_ != TeamMode::adaptive) return;
     if (probing_) {
       other_seconds_ += seconds;
-      const bool lost = other_seconds_ >= kSwitchBelow * chosen_seconds_;
-      if (++window_steps_ < kProbe && !lost) return;
+      ++window_steps_;
+      const bool lost = other_seconds_ >= kSwitchBelow * chosen_seconds_ ||
+                        other_seconds_ * kProbe > kClearlySlower * chosen_seconds_ * window_steps_;
+      if (window_steps_ < kProbe && !lost) return;
       if (!lost) {
         serial_ = !serial_;
         interval_ = kFirstInterval;
