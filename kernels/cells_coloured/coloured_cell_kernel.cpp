@@ -1,14 +1,6 @@
-// First, and with these warnings off: GCC 12 reports the intrinsics' own
-// _mm512_undefined_pd() placeholders as uninitialised once inlined (GCC bug
-// 105593); diagnostics follow the header's source locations.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-
 #include "cells_coloured/coloured_cell_kernel.hpp"
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -382,53 +374,7 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
   const PairHistoryTable& previous_table = history_[current_];
   const std::uint32_t previous_stamp = stamp_, next_stamp = stamp_ + 1;
   std::uint32_t kept = 0;
-  std::uint32_t candidate = 0;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  if constexpr (F::events != ContactEvents::corrected) {
-    // Eight candidates at a time: lane by lane the operations of nearest_image
-    // below (features.hpp, pair::minimum_image: rounding to nearest even, no
-    // contraction in this ISO C++ build), so the same separations, images and
-    // kept pairs as the scalar loop, which does the rest (and every candidate
-    // with corrected events, whose test needs the history).
-    const __m512d side = _mm512_set1_pd(box.side), inverse_side = _mm512_set1_pd(1.0 / box.side);
-    const __m512d shift = _mm512_set1_pd(offset), bound = _mm512_set1_pd(r0_squared_bound);
-    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-    alignas(64) double sx[8], sy[8], sz[8];
-    alignas(32) std::int32_t image[8];
-    for (; candidate + 8 <= count; candidate += 8) {
-      const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(first + candidate));
-      const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + candidate));
-      __m512d dx = _mm512_sub_pd(_mm512_i32gather_pd(vj, px, 8), _mm512_i32gather_pd(vi, px, 8));
-      __m512d dy = _mm512_sub_pd(_mm512_i32gather_pd(vj, py, 8), _mm512_i32gather_pd(vi, py, 8));
-      __m512d dz = _mm512_sub_pd(_mm512_i32gather_pd(vj, pz, 8), _mm512_i32gather_pd(vi, pz, 8));
-      const __m512d kz = _mm512_roundscale_pd(_mm512_mul_pd(dz, inverse_side), kNearest);
-      dz = _mm512_sub_pd(dz, _mm512_mul_pd(kz, side));
-      if constexpr (F::sheared) dx = _mm512_sub_pd(dx, _mm512_mul_pd(kz, shift));
-      dx = _mm512_sub_pd(dx, _mm512_mul_pd(_mm512_roundscale_pd(_mm512_mul_pd(dx, inverse_side), kNearest), side));
-      dy = _mm512_sub_pd(dy, _mm512_mul_pd(_mm512_roundscale_pd(_mm512_mul_pd(dy, inverse_side), kNearest), side));
-      const __m512d r_squared =
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-      const __mmask8 keep = _mm512_cmp_pd_mask(r_squared, bound, _CMP_LT_OQ);
-      _mm256_mask_compressstoreu_epi32(kept_slots + kept, keep,
-                                       _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(candidate)), lanes));
-      kept += static_cast<std::uint32_t>(__builtin_popcount(keep));
-      _mm512_store_pd(sx, dx);
-      _mm512_store_pd(sy, dy);
-      _mm512_store_pd(sz, dz);
-      _mm256_store_si256(reinterpret_cast<__m256i*>(image), _mm512_cvtpd_epi32(kz));
-      for (int l = 0; l < 8; ++l) {
-        PairGeometry& g = geometry[candidate + static_cast<std::uint32_t>(l)];
-        g.separation.x() = sx[l];
-        g.separation.y() = sy[l];
-        g.separation.z() = sz[l];
-        g.image_z = F::sheared ? image[l] : 0;
-      }
-    }
-  }
-#endif
-  for (; candidate < count; ++candidate) {
-    const std::uint32_t c = candidate;
+  for (std::uint32_t c = 0; c < count; ++c) {
     const std::uint32_t i = first[c], j = second[c];
     const Separation sep =
         nearest_image<F::sheared>(box, offset, Vec3(px[j], py[j], pz[j]) - Vec3(px[i], py[i], pz[i]));
