@@ -97,6 +97,7 @@ for ((round = 0; round < rounds; ++round)); do
       "${clean_env[@]}" ${assignments[$index]} "$bench" --sizes="$n" --fractions="$phi" \
         --benchmark_filter="$filter" --benchmark_repetitions=1 \
         --benchmark_out="$file.tmp" --benchmark_out_format=json "${bench_args[@]}" >/dev/null
+      python3 "$(dirname "$0")/bench_stamp.py" "$file.tmp"  # the end date and load, beside the start's
       stop_competitor
       mv "$file.tmp" "$file"
     done

@@ -61,6 +61,29 @@ def openmp_of(paths):
     return context_of(paths, "openmp")
 
 
+def machine_lines(paths):
+    """When the runs ran and how busy the machine was: the first start and the
+    last end (scripts/bench_stamp.py's `finished`), the CPU, and the 1-minute
+    load average at each run's start (Google Benchmark's `load_avg`) and end
+    (`load_avg_after`), as ranges over the runs."""
+    contexts = []
+    for path in paths:
+        with open(path) as handle:
+            contexts.append(json.load(handle).get("context", {}))
+
+    def one_minute(key):
+        values = [float(c[key][0]) for c in contexts if c.get(key)]
+        return f"{min(values):.2f} to {max(values):.2f}" if values else "not recorded"
+
+    starts = sorted(str(c["date"]) for c in contexts if c.get("date"))
+    ends = sorted(str(c["finished"]) for c in contexts if c.get("finished"))
+    cpus = sorted({str(c["cpu_model"]) for c in contexts if c.get("cpu_model")})
+    return [f"Runs from {starts[0] if starts else 'not recorded'} to {ends[-1] if ends else 'not recorded'}; "
+            f"CPU {', '.join(cpus) if cpus else 'not recorded'}; 1-minute load average at the start of each run "
+            f"{one_minute('load_avg')}, at its end {one_minute('load_avg_after')} (a loaded run's include its busy "
+            f"loop and the benchmark's own threads)."]
+
+
 def report(folder, alpha, max_spread):
     found = cases(folder)
     values = {key: by_kernel(load_values(paths, COUNTER)[0]) for key, paths in found.items()}
@@ -69,6 +92,8 @@ def report(folder, alpha, max_spread):
     every = [path for paths in found.values() for path in paths]
     lines.append(f"Benchmark build: git {context_of(every, 'git_revision')}; the kernels' team: "
                  f"{context_of(every, 'team')} (`--team`; not recorded before the adaptive team existed).")
+    lines.append("")
+    lines += machine_lines(every)
     lines.append("")
     lines.append("OpenMP settings each case ran with (from the benchmark context):")
     lines.append("")

@@ -3,7 +3,7 @@
 is known: under load with active waiting, 2 threads at a third of 1 thread's rate
 are reported slower; with the defaults, 2 threads at 1.6x are reported faster; the
 active setting is reported slower than the defaults under load; and the OpenMP
-settings each case ran with appear in the table."""
+settings each case ran with, the dates and the load averages appear in the table."""
 
 import json
 import os
@@ -26,7 +26,9 @@ def write_case(folder, load, setting, rates, openmp, rounds=6, seed=0):
             value = rate * (1 + 0.01 * generator.uniform(-1, 1))
             rows.append({"name": name, "run_name": name, "run_type": "iteration", "particle_steps_per_s": value})
         with open(os.path.join(folder, f"{load}-{setting}-{r}.json"), "w") as out:
-            json.dump({"context": {"openmp": openmp}, "benchmarks": rows}, out)
+            context = {"openmp": openmp, "date": f"2026-01-0{r + 1}T00:00:00", "finished": f"2026-01-0{r + 1}T00:01:00",
+                       "load_avg": [1.0 + r, 1.0, 1.0], "load_avg_after": [2.0 + r, 1.0, 1.0], "cpu_model": "Test CPU"}
+            json.dump({"context": context, "benchmarks": rows}, out)
 
 
 def row(text, label):
@@ -54,6 +56,9 @@ def main():
         assert row(text, f"simd {BOX} threads=2 loaded active").startswith("b slower"), text
         assert row(text, f"simd {BOX} threads=1 loaded active") == "no significant difference", text
         assert f"- loaded, active (6 rounds): {active}" in text, text
+        # The machine's state over the runs: first start, last end, load ranges.
+        assert ("Runs from 2026-01-01T00:00:00 to 2026-01-06T00:01:00; CPU Test CPU; 1-minute load average at the "
+                "start of each run 1.00 to 6.00, at its end 2.00 to 7.00") in text, text
         with open(os.path.join(folder, "t.md")) as written:
             assert written.read() == text
         # A folder without the script's files is refused, naming it.
