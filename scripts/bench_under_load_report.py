@@ -80,8 +80,9 @@ def machine_lines(paths):
     cpus = sorted({str(c["cpu_model"]) for c in contexts if c.get("cpu_model")})
     return [f"Runs from {starts[0] if starts else 'not recorded'} to {ends[-1] if ends else 'not recorded'}; "
             f"CPU {', '.join(cpus) if cpus else 'not recorded'}; 1-minute load average at the start of each run "
-            f"{one_minute('load_avg')}, at its end {one_minute('load_avg_after')} (a loaded run's include its busy "
-            f"loop and the benchmark's own threads)."]
+            f"{one_minute('load_avg')}, at its end {one_minute('load_avg_after')} (the benchmark's own threads "
+            f"count, and the busy loop of a loaded run, which the 1-minute average still holds at the start of "
+            f"the alone run after it)."]
 
 
 def report(folder, alpha, max_spread):

@@ -15,10 +15,10 @@
 // one thread; a worker that waits actively spins on its idle core all the
 // while and competes with that thread and the other process, one that sleeps
 // does not: with the adaptive team (every threaded kernel), 2 threads ran at
-// 0.97 to 1.02 of 1 thread with passive waiting and 0.79 to 1.13 with active
-// waiting (the main job of git 172bb3b, N = 10976). Alone the two did not
-// differ beyond the noise (1.82 to 2.04 and 1.84 to 2.04). Passive waiting
-// after 10000 spins is the default.
+// 0.98 to 1.00 of 1 thread with passive waiting and 0.91 to 1.02 with active
+// waiting (results/under_load/, N = 10976). Alone the two did not differ
+// beyond the noise (1.40 to 1.48 and 1.36 to 1.47). Passive waiting after
+// 10000 spins is the default.
 // How: libgomp reads its environment once, when it is loaded, before main()
 // runs, so setting a variable in main is too late. apply_openmp_defaults(),
 // called first thing in main, sets the defaults the user has not set and
@@ -53,7 +53,7 @@ inline constexpr std::array<OpenMPDefault, 3> kOpenMPDefaults{{
     {"OMP_WAIT_POLICY", "passive",
      "an idle worker sleeps instead of spinning: under load the kernels' adaptive team runs a step's work on one "
      "thread, and a spinning worker would take CPU from it and from the other process (measured at N = 10976: 2 "
-     "threads at 0.97 to 1.02 of 1 thread under load, against 0.79 to 1.13 with active waiting; alone, no "
+     "threads at 0.98 to 1.00 of 1 thread under load, against 0.91 to 1.02 with active waiting; alone, no "
      "difference)"},
     {"GOMP_SPINCOUNT", "10000",
      "a short spin before sleeping, so that the barriers of a step on an idle machine rarely sleep (measured as fast "
