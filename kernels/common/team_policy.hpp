@@ -19,14 +19,14 @@
 // waits for a descheduled thread takes 3 to 10 times one thread's step, so a
 // probe of it costs one step instead of 16. A rebuild step, several times an
 // ordinary one, that falls first in a probe of the faster mode ends it too;
-// that costs only the switch's delay to the next probe. The first probe comes after kFirstInterval = kProbe
-// steps, so that a run of a few hundred steps on a loaded machine is on the
-// faster mode almost from the start; after a switch the interval starts there
-// again (a wrong switch is undone at once), and while the choice stands it
-// grows fourfold, up to kLongestInterval. The probes then cost at most kProbe
-// / kLongestInterval of the steps, and a change of load is found within
-// kLongestInterval steps. A window holds whole steps of every kind (rebuild
-// and sampled steps fall in both alike).
+// that costs only the switch's delay to the next probe. The first probe comes
+// after kFirstInterval = kProbe steps, so that a run of a few hundred steps on
+// a loaded machine is on the faster mode almost from the start; after a
+// switch the interval starts there again (a wrong switch is undone at once),
+// and while the choice stands it grows fourfold, up to kLongestInterval. The
+// probes then cost at most kProbe / kLongestInterval of the steps, and a
+// change of load is found within kLongestInterval steps. A window holds whole
+// steps of every kind (rebuild and sampled steps fall in both alike).
 // TeamMode::parallel always runs the T threads, TeamMode::serial always their
 // work in turn on one thread.
 // Times in seconds of wall clock.
