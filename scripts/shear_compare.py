@@ -14,8 +14,10 @@ process). The benchmarks (`shearbench_bench`, `scripts/bench_compare.py`) time
 a few hundred steps of a fresh kernel; this times thousands, as a study runs
 them, with the kernel made once.
 
-Prints per kernel the median, min and max of each side, the ratio of medians
-B/A and the two-sided Mann-Whitney U test's p (scipy). Exits 2 on bad input.
+Prints scripts/bench_compare.py's table for each kernel: the medians, the
+ratio of medians B/A with its range over all pairs of values, the two-sided
+Mann-Whitney U test's p and the verdict (too noisy where a side spreads by
+more than 15 %). Exits 2 on bad input.
 """
 
 import argparse
@@ -23,12 +25,15 @@ import json
 import os
 import random
 import shutil
-import statistics
 import subprocess
 import sys
 import tempfile
 
-from scipy.stats import mannwhitneyu
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_compare import compare_rows  # noqa: E402
+from bench_stats import DEFAULT_MAX_SPREAD  # noqa: E402
+
+ALPHA = 0.05
 
 
 def run_once(binary, scene, checkpoint, steps, kernel, threads, loaded):
@@ -86,14 +91,8 @@ def main():
                 rates[(kernel, side)].append(run_once(binary, scene, copy, args.steps, kernel, threads, args.loaded))
     print(f"A: {args.a} on {args.a_threads} thread(s); B: {args.b} on {args.b_threads} thread(s); "
           f"{args.rounds} rounds, to step {args.steps}, {'beside one busy loop' if args.loaded else 'alone'}")
-    print("| kernel | A median (min to max) | B median (min to max) | B/A | p (U test) |")
-    print("|---|---|---|---|---|")
-    for kernel in kernels:
-        a, b = rates[(kernel, "a")], rates[(kernel, "b")]
-        p = mannwhitneyu(a, b, alternative="two-sided").pvalue
-        print(f"| {kernel} | {statistics.median(a):.4g} ({min(a):.3g} to {max(a):.3g}) | "
-              f"{statistics.median(b):.4g} ({min(b):.3g} to {max(b):.3g}) | "
-              f"{statistics.median(b) / statistics.median(a):.3f} | {p:.2g} |")
+    pairs = [(kernel, rates[(kernel, "a")], rates[(kernel, "b")]) for kernel in kernels]
+    print("\n".join(compare_rows(pairs, ALPHA, DEFAULT_MAX_SPREAD)[0]))
 
 
 if __name__ == "__main__":
