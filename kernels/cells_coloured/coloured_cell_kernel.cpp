@@ -4,7 +4,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -759,11 +758,8 @@ StepSample ColouredCellKernel::step_with() {
   // adaptive when measured faster) one member that does their work in turn:
   // every unit of a colour in the threads' order, the same step bit for bit,
   // since each particle's force is summed in colour order whatever the split.
-  if (team_policy_.mode() != setup_.team) team_policy_ = common::TeamPolicy(setup_.team);
-  const bool team = setup_.threads > 1;  // only a team has two modes to time
-  const bool serial = team && team_policy_.serial();
-  const int members = serial ? 1 : setup_.threads;
-  const auto start = team ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  common::TeamStep team(team_policy_, setup_.team, setup_.threads);
+  const int members = team.serial() ? 1 : setup_.threads;
   common::ExactTeam exact(members);  // before anything changes
   renumber_stamps_if_needed();
 
@@ -828,8 +824,7 @@ StepSample ColouredCellKernel::step_with() {
     phase_times_ += region;
     phase_times_ += clock.times();
   }
-  if (serial) ++counters_.serial_steps;
-  if (team) team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  team.done(counters_);
   return result;
 }
 

@@ -43,7 +43,6 @@
 // and block_samples_ (BlockSamples).
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -167,19 +166,13 @@ class ListChassis {
   StepSample step_ranges(Step& range_step, std::uint64_t next_step) {
     Kernel& kernel = static_cast<Kernel&>(*this);
     if constexpr (Sample) kernel.block_samples_.reset();
-    // The policy measures the machine, not the state: it outlives loads.
-    if (team_policy_.mode() != kernel.setup_.team) team_policy_ = TeamPolicy(kernel.setup_.team);
-    // Only a team has two modes to time: one thread reads no clock here.
-    const bool team = kernel.setup_.threads > 1;
-    const bool serial = team && team_policy_.serial();
-    const auto start = team ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+    TeamStep team(team_policy_, kernel.setup_.team, kernel.setup_.threads);
     const std::uint64_t contacts =
-        step_owner_ranges<Sample>(kernel.setup_.threads, serial, kernel.range_results_, range_step,
+        step_owner_ranges<Sample>(kernel.setup_.threads, team.serial(), kernel.range_results_, range_step,
                                   kernel.setup_.time_phases ? &kernel.phase_times_ : nullptr);
-    if (team) team_policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    team.done(kernel.counters_);
     kernel.step_ = next_step;
     ++kernel.counters_.steps;
-    if (serial) ++kernel.counters_.serial_steps;
     kernel.counters_.contact_updates += contacts;
     if constexpr (Sample) {
       PhaseClock clock(kernel.setup_.time_phases);  // the serial sum of the block samples

@@ -32,6 +32,7 @@
 // Times in seconds of wall clock.
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 
 #include <shearbench/kernels/kernel.hpp>
@@ -92,6 +93,35 @@ class TeamPolicy {
   double chosen_seconds_ = 0.0;
   double other_seconds_ = 0.0;
   std::uint64_t switches_ = 0;
+};
+
+// One step of a kernel under its policy, the bookkeeping both kinds of
+// threaded kernel share: made before the step, it adopts `mode` (the policy
+// measures the machine, not the state, so it outlives loads and is replaced
+// only when the setup's mode changes) and gives the step's mode; done() after
+// the step records its wall time and counts a serial step. Only a team has
+// two modes to time: on one thread it reads no clock and serial() is false.
+class TeamStep {
+ public:
+  TeamStep(TeamPolicy& policy, TeamMode mode, int threads) : policy_(policy), team_(threads > 1) {
+    if (policy_.mode() != mode) policy_ = TeamPolicy(mode);
+    serial_ = team_ && policy_.serial();
+    if (team_) start_ = std::chrono::steady_clock::now();
+  }
+
+  [[nodiscard]] bool serial() const noexcept { return serial_; }
+
+  void done(KernelCounters& counters) {
+    if (!team_) return;
+    policy_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+    if (serial_) ++counters.serial_steps;
+  }
+
+ private:
+  TeamPolicy& policy_;
+  bool team_;
+  bool serial_ = false;
+  std::chrono::steady_clock::time_point start_{};
 };
 
 }  // namespace shearbench::common
