@@ -20,6 +20,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_compare import compare_rows, load_values, write_atomically  # noqa: E402
+from bench_stats import load_average  # noqa: E402
 
 COUNTER = "particle_steps_per_s"
 FILE_NAME = re.compile(r"^(alone|loaded)-(.+)-(\d+)\.json$")
@@ -72,7 +73,7 @@ def machine_lines(paths):
             contexts.append(json.load(handle).get("context", {}))
 
     def one_minute(key):
-        values = [float(c[key][0]) for c in contexts if c.get(key)]
+        values = [load[0] for load in (load_average(c, key) for c in contexts) if load]
         return f"{min(values):.2f} to {max(values):.2f}" if values else "not recorded"
 
     starts = sorted(str(c["date"]) for c in contexts if c.get("date"))
