@@ -8,7 +8,7 @@ target_link_libraries(shearbench_kernel_contract INTERFACE shearbench_physics)
 # every kernel folder's sources, so that a new kernel is its folder and its line
 # in registry.cpp (README.md, "Adding a kernel"). The harness links this
 # privately, so that the command line reaches kernels only through the harness
-# (suite/include/shearbench/suite/kernel_catalogue.hpp); the benchmarks and the
+# (suite/harness/include/shearbench/harness/kernel_catalogue.hpp); the benchmarks and the
 # tests link it themselves.
 file(GLOB shearbench_kernel_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_library(shearbench_kernels registry.cpp ${shearbench_kernel_sources})

@@ -16,7 +16,7 @@ variant (dt = T_n/100, exp-event, double) in units of the combined standard
 error; and the cost. REVISION, when given, is the git revision of the
 shearbench that ran the points (`shearbench --version`), which the md states.
 
-Seeds are combined as combine_runs does (suite/src/statistics.cpp): the mean
+Seeds are combined as combine_runs does (suite/analysis/statistics.cpp): the mean
 of the seed means, with the standard error from their scatter (the runs' own
 blocking errors are used only for the scatter ratio of C2). Two variants are
 compared as independent estimates: z = (x - x_ref) / sqrt(SE^2 + SE_ref^2),

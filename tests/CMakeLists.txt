@@ -163,5 +163,7 @@ add_test(NAME Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
                  $<TARGET_FILE:shearbench>)
 set_tests_properties(Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics PROPERTIES TIMEOUT 300)
 
+add_subdirectory(floors)
+
 add_custom_target(sanitize_subset DEPENDS ${SHEARBENCH_SANITIZE_SUBSET})
 add_custom_target(tsan_subset DEPENDS ${SHEARBENCH_TSAN_SUBSET})

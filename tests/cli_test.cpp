@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/shear_scene.hpp>
+#include <shearbench/harness/shear_scene.hpp>
 
 namespace shearbench {
 namespace {
@@ -53,19 +53,19 @@ TEST_P(CommandLineRejects, ExitsNonZeroNamingTheValueAndWritesNothing) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadValues, CommandLineRejects,
-    ::testing::Values(BadInput{"shear --phi 0", "phi = 0"}, BadInput{"shear --phi -0.2", "phi = -0.2"},
-                      BadInput{"shear --phi 0.8", "phi = 0.8"},
-                      BadInput{"shear --phi 0.7 --n 10000", "cannot be packed"}, BadInput{"shear --n 4", "N = 4"},
-                      BadInput{"shear --dt 0", "dt = 0"}, BadInput{"shear --dt -0.01", "dt = -0.01"},
-                      BadInput{"shear --ratio -1", "ratio T_n/T_r = -1"}, BadInput{"shear --ratio inf", "inf"},
-                      BadInput{"shear --steps 0", "steps = 0"}, BadInput{"shear --kernel no-such", "no-such"},
-                      BadInput{"shear --kernel oracle --threads 2", "threads = 2"},
-                      BadInput{"shear --contact-distance 1.5", "r0 = 1.5"}, BadInput{"shear --steps ten", "ten"},
-                      BadInput{"shear --n -5", "-5"}, BadInput{"shear --model bogus", "bogus"},
-                      BadInput{"shear --no-such-flag", "no-such-flag"},
-                      // Above the leapfrog limit 0.708435 T_n at phi 0.5, T_n/T_r 0.3 (suite/stability.hpp).
-                      BadInput{"shear --dt 0.75",
-                               "dt = 0.75 T_n is out of range: it must be below the stability limit 0.708435 T_n"}));
+    ::testing::Values(
+        BadInput{"shear --phi 0", "phi = 0"}, BadInput{"shear --phi -0.2", "phi = -0.2"},
+        BadInput{"shear --phi 0.8", "phi = 0.8"}, BadInput{"shear --phi 0.7 --n 10000", "cannot be packed"},
+        BadInput{"shear --n 4", "N = 4"}, BadInput{"shear --dt 0", "dt = 0"},
+        BadInput{"shear --dt -0.01", "dt = -0.01"}, BadInput{"shear --ratio -1", "ratio T_n/T_r = -1"},
+        BadInput{"shear --ratio inf", "inf"}, BadInput{"shear --steps 0", "steps = 0"},
+        BadInput{"shear --kernel no-such", "no-such"}, BadInput{"shear --kernel oracle --threads 2", "threads = 2"},
+        BadInput{"shear --contact-distance 1.5", "r0 = 1.5"}, BadInput{"shear --steps ten", "ten"},
+        BadInput{"shear --n -5", "-5"}, BadInput{"shear --model bogus", "bogus"},
+        BadInput{"shear --no-such-flag", "no-such-flag"},
+        // Above the leapfrog limit 0.708435 T_n at phi 0.5, T_n/T_r 0.3 (shearbench/harness/stability.hpp).
+        BadInput{"shear --dt 0.75",
+                 "dt = 0.75 T_n is out of range: it must be below the stability limit 0.708435 T_n"}));
 
 TEST(CommandLine, ShearBlowUpStopsNamingTheParticleAndKeepsTheLastGoodCheckpoint) {
   // dt = 2.8 T_n, four times the limit at phi 0.6: with the check off the
@@ -286,6 +286,83 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   std::fputs(text.c_str(), f);
   std::fclose(f);
+}
+
+// The planner's table comes from --benchmarks, else SHEARBENCH_BENCHMARKS, else
+// benchmarks.csv beside the program (which the build puts there), never from
+// the source tree; the plan names the one it used, or says it had none.
+TEST(CommandLine, ThePlannerFindsItsTableByFlagVariableOrBesideTheProgramAndSaysWhich) {
+  const auto dir = scratch("table");
+  std::filesystem::create_directories(dir);
+  // The program alone in a folder, away from its build.
+  const auto program = dir / "shearbench";
+  std::filesystem::copy_file(SHEARBENCH_EXECUTABLE, program);
+  const std::string header = "mode,kernel,particles,phi,threads,particle_steps_per_s,ns_per_contact,speedup\n";
+  const auto table_of = [&](const std::string& name, const std::string& kernel) {
+    const auto file = dir / name;
+    write_text(file, header + "full_step," + kernel + ",108,0.5,1,5e7,,\n");
+    return file.string();
+  };
+  const auto scene = dir / "s.toml";
+  write_text(scene,
+             "name = \"s\"\n[particles]\ncount = 108\nvolume_fraction = 0.5\n[contact]\nstiffness = 1\n"
+             "ratio = 0.3\n[flow]\nshear_rate = 0.01\n[time]\ndt = 0.02\nsteps = 20\n");
+  const auto plan = [&](const std::string& environment, const std::string& flags) {
+    const Outcome outcome =
+        test::run_shell(environment + " " + program.string() + " plan " + scene.string() + " --json" + flags + " 2>&1");
+    EXPECT_EQ(outcome.status, 0) << outcome.output;
+    return outcome.status == 0 ? nlohmann::json::parse(outcome.output)
+                               : nlohmann::json{{"kernel", {{"name", ""}}}, {"benchmark_table", nullptr}};
+  };
+  const std::string unset = "env -u SHEARBENCH_BENCHMARKS";
+
+  const auto none = plan(unset, "");
+  EXPECT_TRUE(none["benchmark_table"]["path"].is_null()) << none.dump();
+  const std::string said = none["benchmark_table"]["source"].get<std::string>();
+  EXPECT_NE(said.find("no benchmark table"), std::string::npos) << said;
+  EXPECT_NE(said.find((dir / "benchmarks.csv").string()), std::string::npos) << said;
+  EXPECT_NE(none["kernel"]["why"].get<std::string>().find("no benchmark data"), std::string::npos);
+  // shear says it on standard error when it chooses the kernel itself.
+  const Outcome sheared = test::run_shell(unset + " " + program.string() + " shear --n 32 --steps 20 2>&1");
+  EXPECT_EQ(sheared.status, 0) << sheared.output;
+  EXPECT_NE(sheared.output.find("the planner's choice: no benchmark data"), std::string::npos) << sheared.output;
+  EXPECT_NE(sheared.output.find("no benchmark table"), std::string::npos) << sheared.output;
+
+  const std::string beside = table_of("benchmarks.csv", "aos");
+  const auto found = plan(unset, "");
+  EXPECT_EQ(found["kernel"]["name"], "aos");
+  EXPECT_EQ(found["benchmark_table"]["path"], beside);
+  EXPECT_EQ(found["benchmark_table"]["source"], "beside the program");
+
+  const std::string variable = table_of("variable.csv", "soa");
+  const auto by_variable = plan("SHEARBENCH_BENCHMARKS=" + variable, "");
+  EXPECT_EQ(by_variable["kernel"]["name"], "soa");
+  EXPECT_EQ(by_variable["benchmark_table"]["source"], "SHEARBENCH_BENCHMARKS");
+
+  const std::string flag = table_of("flag.csv", "simd");
+  const auto by_flag = plan("SHEARBENCH_BENCHMARKS=" + variable, " --benchmarks " + flag);
+  EXPECT_EQ(by_flag["kernel"]["name"], "simd");
+  EXPECT_EQ(by_flag["benchmark_table"]["path"], flag);
+  EXPECT_EQ(by_flag["benchmark_table"]["source"], "--benchmarks");
+
+  const Outcome missing = test::run_shell("SHEARBENCH_BENCHMARKS=" + (dir / "absent.csv").string() + " " +
+                                          program.string() + " plan " + scene.string() + " 2>&1");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_NE(missing.output.find("absent.csv does not exist"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("named by SHEARBENCH_BENCHMARKS"), std::string::npos) << missing.output;
+  std::filesystem::remove_all(dir);
+}
+
+// The build puts the main job's table beside the program.
+TEST(CommandLine, TheBuildPutsTheMeasuredTableBesideTheProgram) {
+  const auto beside = std::filesystem::path(SHEARBENCH_EXECUTABLE).parent_path() / "benchmarks.csv";
+  const Outcome outcome =
+      test::run_shell("env -u SHEARBENCH_BENCHMARKS " + std::string(SHEARBENCH_EXECUTABLE) + " plan " +
+                      SHEARBENCH_SOURCE_DIR + "/suite/scenes/box-10976-phi0.6.toml --json");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto planned = nlohmann::json::parse(outcome.output);
+  EXPECT_EQ(planned["benchmark_table"]["path"], beside.string());
+  EXPECT_TRUE(std::filesystem::is_regular_file(beside));
 }
 
 // run.precision and --precision: the plan's choice (from a benchmark table in

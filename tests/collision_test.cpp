@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/convergence.hpp>
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/analysis/convergence.hpp>
 
 namespace shearbench {
 namespace {

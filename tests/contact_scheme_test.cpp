@@ -14,12 +14,12 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/accuracy_study.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/convergence.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/accuracy_study.hpp>
+#include <shearbench/analysis/convergence.hpp>
 
 namespace shearbench {
 namespace {

@@ -19,8 +19,8 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/physics/lees_edwards.hpp>
+#include <shearbench/kernels/registry.hpp>
 
 namespace shearbench {
 namespace {

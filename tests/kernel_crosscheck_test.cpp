@@ -25,7 +25,7 @@
 #include <gtest/gtest-spi.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
 

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
 #include "support/sheared_box.hpp"

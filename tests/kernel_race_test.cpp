@@ -24,8 +24,8 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/harness/shear_run.hpp>
 #include <shearbench/race_variants/pair_accumulation.hpp>
-#include <shearbench/suite/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
 

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/kernel_catalogue.hpp>
+#include <shearbench/harness/kernel_catalogue.hpp>
 
 namespace shearbench {
 namespace {

@@ -21,7 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 #include "support/kernel_cases.hpp"
 

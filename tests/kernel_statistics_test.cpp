@@ -48,8 +48,8 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/shear_run.hpp>
-#include <shearbench/suite/statistics.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/statistics.hpp>
 
 namespace shearbench {
 namespace {

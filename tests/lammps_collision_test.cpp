@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/collision.hpp>
+#include <shearbench/harness/collision.hpp>
 
 #include "lammps/lammps_support.hpp"
 

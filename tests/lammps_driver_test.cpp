@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/lammps_export.hpp>
+#include <shearbench/formats/lammps_export.hpp>
 
 #include "lammps/lammps_support.hpp"
 

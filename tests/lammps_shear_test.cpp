@@ -14,10 +14,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/physics/pair_geometry.hpp>
-#include <shearbench/suite/lammps_export.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/formats/lammps_export.hpp>
 
 #include "lammps/lammps_support.hpp"
 

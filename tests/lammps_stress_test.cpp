@@ -47,9 +47,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/lammps_export.hpp>
-#include <shearbench/suite/shear_run.hpp>
-#include <shearbench/suite/statistics.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/statistics.hpp>
+#include <shearbench/formats/lammps_export.hpp>
 
 #include "lammps/lammps_support.hpp"
 

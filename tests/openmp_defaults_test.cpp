@@ -21,7 +21,7 @@
 
 #include "support/run_command.hpp"
 
-#include <shearbench/suite/openmp_defaults.hpp>
+#include <shearbench/io/openmp_defaults.hpp>
 
 namespace shearbench {
 namespace {

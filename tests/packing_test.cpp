@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/order_parameter.hpp>
-#include <shearbench/suite/packing.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/packing.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/order_parameter.hpp>
 
 namespace shearbench {
 namespace {

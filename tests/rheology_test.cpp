@@ -1,4 +1,4 @@
-// Rheology studies (suite/rheology_study.hpp, suite/rheology_point.hpp): the
+// Rheology studies (shearbench/runs/rheology_study.hpp, shearbench/runs/rheology_point.hpp): the
 // grid a study file spans, the refusals of bad study files, a point that is
 // stopped mid-run and resumed ending bit for bit as an uninterrupted one, and
 // the builds that computed a point recorded in its summary, in order.
@@ -17,8 +17,8 @@
 
 #include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/rheology_point.hpp>
-#include <shearbench/suite/rheology_study.hpp>
+#include <shearbench/runs/rheology_point.hpp>
+#include <shearbench/runs/rheology_study.hpp>
 
 namespace shearbench {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/kernels/registry.hpp>
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/plan.hpp>
-#include <shearbench/suite/scene_file.hpp>
+#include <shearbench/kernels/registry.hpp>
+#include <shearbench/formats/scene_file.hpp>
+#include <shearbench/runs/plan.hpp>
 
 namespace shearbench {
 namespace {
@@ -324,7 +324,7 @@ TEST(Planner, ShearOnlyWhenShearedAndRefusesAnUnstableStep) {
   EXPECT_TRUE(sheared.lees_edwards);
   const Plan still = make_plan(parse_scene(replaced(kGood, "shear_rate = 0.01", "shear_rate = 0"), "b.toml"), {}, {});
   EXPECT_FALSE(still.lees_edwards);
-  // Above 1/sqrt(2) T_n, the bound for 12 contacts (suite/stability.hpp): the
+  // Above 1/sqrt(2) T_n, the bound for 12 contacts (shearbench/harness/stability.hpp): the
   // plan reports the bound, the scene's one validation refuses the step.
   const Scene unstable = parse_scene(replaced(kGood, "dt = 0.02", "dt = 0.72"), "c.toml");
   const Plan unstable_plan = make_plan(unstable, {}, {});

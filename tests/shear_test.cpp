@@ -10,10 +10,10 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/lammps_export.hpp>
-#include <shearbench/suite/rheology_study.hpp>
-#include <shearbench/suite/shear_accuracy.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/shear_accuracy.hpp>
+#include <shearbench/formats/lammps_export.hpp>
+#include <shearbench/runs/rheology_study.hpp>
 
 namespace shearbench {
 namespace {

@@ -1,5 +1,5 @@
 // Stability at the extremes (harness side): the largest stable time
-// step (suite/stability.hpp) is where a dense box really blows up; the harness
+// step (shearbench/harness/stability.hpp) is where a dense box really blows up; the harness
 // refuses a step above it unless told not to; a blow-up stops the run with a
 // message naming the particle and leaves the last good checkpoint alone; and
 // the highest shear rates and volume fractions the suite accepts stay finite,
@@ -23,9 +23,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/packing.hpp>
-#include <shearbench/suite/shear_run.hpp>
-#include <shearbench/suite/stability.hpp>
+#include <shearbench/harness/packing.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/harness/stability.hpp>
 
 namespace shearbench {
 namespace {

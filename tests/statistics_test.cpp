@@ -1,5 +1,5 @@
-// The statistics of a run (suite/statistics.hpp) and the shear-band detector
-// (suite/shear_band.hpp) on synthetic data whose answers are known exactly.
+// The statistics of a run (shearbench/analysis/statistics.hpp) and the shear-band detector
+// (shearbench/analysis/shear_band.hpp) on synthetic data whose answers are known exactly.
 //
 // AR(1): x_t = rho x_{t-1} + sqrt(1 - rho^2) eps_t with unit-variance Gaussian
 // eps has unit variance, autocorrelation rho^t, integrated autocorrelation time
@@ -13,9 +13,9 @@
 
 #include <gtest/gtest.h>
 
-#include <shearbench/suite/constitutive_fit.hpp>
-#include <shearbench/suite/shear_band.hpp>
-#include <shearbench/suite/statistics.hpp>
+#include <shearbench/analysis/constitutive_fit.hpp>
+#include <shearbench/analysis/shear_band.hpp>
+#include <shearbench/analysis/statistics.hpp>
 
 namespace shearbench {
 namespace {

@@ -25,8 +25,8 @@
 #include <string_view>
 
 #include <shearbench/kernels/registry.hpp>
+#include <shearbench/harness/shear_run.hpp>
 #include <shearbench/race_variants/pair_accumulation.hpp>
-#include <shearbench/suite/shear_run.hpp>
 
 namespace {
 

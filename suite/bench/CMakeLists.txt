@@ -1,7 +1,7 @@
 find_package(benchmark REQUIRED)
 add_executable(shearbench_bench kernel_bench.cpp)
 target_link_libraries(shearbench_bench PRIVATE shearbench_kernels shearbench_suite shearbench_build_info benchmark::benchmark shearbench_options)
-target_compile_definitions(shearbench_bench PRIVATE SHEARBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
+
 
 # Race-avoidance variants of the contact pass's force accumulation: header-only,
 # for the benchmarks and their test (tests/kernel_race_test.cpp), not part of any kernel.

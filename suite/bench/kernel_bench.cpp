@@ -37,11 +37,12 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <shearbench/build_info/build_facts.hpp>
 #include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/openmp_defaults.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/io/openmp_defaults.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 namespace shearbench {
 namespace {
@@ -420,7 +421,7 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("git_revision", shearbench::git_revision());
   benchmark::AddCustomContext("compiler", std::string("g++ ") + __VERSION__);
-  benchmark::AddCustomContext("cxx_flags", SHEARBENCH_CXX_FLAGS);
+  benchmark::AddCustomContext("cxx_flags", shearbench::cxx_flags());
   add_openmp_context();
   benchmark::AddCustomContext("team", team_mode == TeamMode::adaptive ? "adaptive" : "parallel");
   benchmark::AddCustomContext("benchmark_arguments", arguments);

@@ -28,10 +28,9 @@
 #include <fmt/format.h>
 
 #include <shearbench/build_info/git_revision.hpp>
-#include <shearbench/suite/openmp_defaults.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/shear_run.hpp>
-
+#include <shearbench/io/openmp_defaults.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/shear_run.hpp>
 #include <shearbench/race_variants/pair_accumulation.hpp>
 
 namespace shearbench {

@@ -1,3 +1,5 @@
+# Floor cli: one file per command, which parses its options, calls the floors
+# below and prints; main.cpp puts them together.
 add_executable(shearbench
   main.cpp
   command_accuracy.cpp
@@ -10,17 +12,19 @@ add_executable(shearbench
   command_rheology.cpp
   command_scene.cpp
   command_shear.cpp
-  output_lock.cpp
-  shear_execution.cpp
-  json_output.cpp
 )
-target_link_libraries(shearbench PRIVATE shearbench_suite shearbench_build_info CLI11::CLI11 nlohmann_json::nlohmann_json shearbench_options)
-# The flags every project source is compiled with: CMake's for the build type
-# (CMAKE_CXX_FLAGS_RELEASE: the variable's suffix is upper case) and the
-# project's own (shearbench_options: warnings, -march=native, sanitizers).
-string(TOUPPER "${CMAKE_BUILD_TYPE}" shearbench_build_type)
-string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${shearbench_build_type}}" shearbench_cmake_flags)
-target_compile_definitions(shearbench PRIVATE "SHEARBENCH_CXX_FLAGS=\"${shearbench_cmake_flags} $<JOIN:$<TARGET_PROPERTY:shearbench_options,INTERFACE_COMPILE_OPTIONS>, >\""
-                                              SHEARBENCH_VERSION="${PROJECT_VERSION}"
-                                              SHEARBENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-                                              SHEARBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(shearbench PRIVATE shearbench_runs shearbench_build_info CLI11::CLI11 shearbench_options)
+
+# The planner's measured table beside the program (runs/plan.hpp,
+# find_benchmark_table): the binary reads nothing from the source tree, and a
+# build folder copied elsewhere keeps its table. Copied again when the main job
+# rewrites it.
+set(shearbench_benchmark_table ${CMAKE_SOURCE_DIR}/results/benchmarks.csv)
+if(EXISTS ${shearbench_benchmark_table})
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.csv
+                     COMMAND ${CMAKE_COMMAND} -E copy ${shearbench_benchmark_table} ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.csv
+                     DEPENDS ${shearbench_benchmark_table}
+                     COMMENT "The planner's benchmark table beside shearbench")
+  add_custom_target(shearbench_benchmark_table ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.csv)
+  add_dependencies(shearbench shearbench_benchmark_table)
+endif()

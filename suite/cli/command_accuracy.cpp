@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/suite/accuracy_study.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/shear_accuracy.hpp>
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/convergence.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/validate.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/analysis/accuracy_study.hpp>
+#include <shearbench/analysis/convergence.hpp>
+#include <shearbench/analysis/shear_accuracy.hpp>
 
 #include "commands.hpp"
 #include "scene_options.hpp"

@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/kernel_catalogue.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/kernel_catalogue.hpp>
+#include <shearbench/formats/json_output.hpp>
 
 #include "commands.hpp"
-#include "json_output.hpp"
 #include "scene_options.hpp"
 
 namespace shearbench::cli {

@@ -14,10 +14,10 @@
 
 #include <fmt/format.h>
 
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/kernel_catalogue.hpp>
-#include <shearbench/suite/shear_run.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/validate.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/kernel_catalogue.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 #include "commands.hpp"
 #include "scene_options.hpp"

@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/validate.hpp>
 
 #include "commands.hpp"
 #include "curve_table.hpp"

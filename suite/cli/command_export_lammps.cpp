@@ -5,9 +5,9 @@
 
 #include <fmt/format.h>
 
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/lammps_export.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/validate.hpp>
+#include <shearbench/formats/lammps_export.hpp>
 
 #include "commands.hpp"
 #include "scene_options.hpp"

@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/convergence.hpp>
-#include <shearbench/suite/kernel_catalogue.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/kernel_catalogue.hpp>
+#include <shearbench/analysis/convergence.hpp>
 
 #include "commands.hpp"
 #include "curve_table.hpp"

@@ -6,10 +6,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/suite/kernel_catalogue.hpp>
+#include <shearbench/harness/kernel_catalogue.hpp>
+#include <shearbench/formats/json_output.hpp>
 
 #include "commands.hpp"
-#include "json_output.hpp"
 
 namespace shearbench::cli {
 namespace {

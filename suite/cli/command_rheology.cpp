@@ -1,5 +1,5 @@
 // `shearbench rheology STUDY`: every point of a rheology study, each a resumable
-// run in its own folder (suite/rheology_point.hpp), points already done skipped,
+// run in its own folder (shearbench/runs/rheology_point.hpp), points already done skipped,
 // one or more side by side, then the study's table of all points done.
 
 #include <atomic>
@@ -22,15 +22,15 @@
 #include <nlohmann/json.hpp>
 
 #include <shearbench/reference/kinetic_theory.hpp>
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/constitutive_fit.hpp>
-#include <shearbench/suite/rheology_point.hpp>
-#include <shearbench/suite/rheology_study.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/output_lock.hpp>
+#include <shearbench/io/stop_on_signal.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/analysis/constitutive_fit.hpp>
+#include <shearbench/runs/rheology_point.hpp>
+#include <shearbench/runs/rheology_study.hpp>
 
 #include "commands.hpp"
-#include "output_lock.hpp"
-#include "stop_on_signal.hpp"
 
 namespace shearbench::cli {
 namespace {

@@ -9,15 +9,17 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/plan.hpp>
 #include <shearbench/reference/binary_collision.hpp>
-#include <shearbench/suite/scene_file.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/program_location.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/formats/json_output.hpp>
+#include <shearbench/formats/scene_file.hpp>
+#include <shearbench/runs/plan.hpp>
+#include <shearbench/runs/shear_execution.hpp>
 
+#include "benchmark_table_option.hpp"
 #include "commands.hpp"
-#include "json_output.hpp"
-#include "shear_execution.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -29,8 +31,7 @@ struct SceneOptions {
   std::optional<std::string> precision;
   std::optional<std::uint64_t> steps;
   std::optional<std::string> out;
-  std::string benchmarks = SHEARBENCH_SOURCE_DIR "/results/benchmarks.csv";
-  CLI::Option* benchmarks_option = nullptr;  // given on the command line when count() > 0
+  std::optional<std::string> benchmarks;  // absent: found as find_benchmark_table says
   bool json = false;
   bool quiet = false;
 };
@@ -48,14 +49,9 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
       ->check(CLI::IsMember({"double", "float", "auto"}));
   command.add_option("--steps", o.steps,
                      "Run this many steps instead of the scene's time.steps (the warm-up keeps its share)");
-  o.benchmarks_option =
-      command
-          .add_option("--benchmarks", o.benchmarks, "Benchmark table the planner chooses from (must exist when given)")
-          ->capture_default_str();
+  add_benchmarks_option(command, o.benchmarks);
   command.add_flag("--json", o.json, "Print JSON");
 }
-
-int available_threads() { return static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))); }
 
 struct PlannedScene {
   Scene scene;
@@ -74,13 +70,12 @@ PlannedScene scene_and_plan(const SceneOptions& o) {
     scene.shear.steps = *o.steps;
     scene.shear.warmup_steps = static_cast<std::uint64_t>(share * static_cast<double>(*o.steps));
   }
-  // A table named on the command line must exist; without the flag, a checkout
-  // without results/benchmarks.csv plans without measurements.
-  const bool given = o.benchmarks_option && o.benchmarks_option->count() > 0;
-  const Plan plan = make_plan(
-      scene,
-      given || std::filesystem::exists(o.benchmarks) ? read_benchmark_table(o.benchmarks) : std::vector<BenchmarkRow>{},
-      {o.kernel, o.threads, available_threads(), o.precision});
+  // A table named by the flag or the environment must exist; without either,
+  // a build without benchmarks.csv beside the program plans without
+  // measurements, and the plan says so.
+  const Plan plan =
+      make_plan_from_table(scene, find_benchmark_table(benchmark_table_flag(o.benchmarks), program_directory()),
+                           {o.kernel, o.threads, available_threads(), o.precision});
   scene.shear.kernel = scene.collision.kernel = plan.kernel;
   scene.shear.threads = plan.threads;
   std::optional<CheckedShearScene> shear;
@@ -97,6 +92,9 @@ nlohmann::json plan_json(const Scene& scene, const Plan& plan) {
         {"threads", plan.threads},
         {"why", plan.kernel_reason},
         {"chosen_among", plan.valid_kernels}}},
+      {"benchmark_table",
+       {{"path", plan.benchmark_table ? nlohmann::json(plan.benchmark_table->string()) : nlohmann::json(nullptr)},
+        {"source", plan.benchmark_table_source}}},
       {"precision", {{"name", plan.precision}, {"requested", plan.precision_request}, {"why", plan.precision_reason}}},
       {"lees_edwards", {{"on", plan.lees_edwards}, {"why", plan.lees_edwards_reason}}},
       {"stress_sampling",
@@ -123,6 +121,7 @@ nlohmann::json plan_json(const Scene& scene, const Plan& plan) {
 void print_plan(const Scene& scene, const Plan& plan) {
   fmt::print("scene {} ({})\n", scene.name, scene.kind == SceneKind::collision ? "binary collision" : "shear box");
   fmt::print("  kernel     {} on {} thread(s): {}\n", plan.kernel, plan.threads, plan.kernel_reason);
+  fmt::print("  measured   {}\n", describe_benchmark_table(plan));
   fmt::print("  precision  {}: {}\n", plan.precision, plan.precision_reason);
   fmt::print("  shear      Lees-Edwards {}: {}\n", plan.lees_edwards ? "on" : "off", plan.lees_edwards_reason);
   if (scene.kind == SceneKind::shear) {

@@ -11,31 +11,27 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/suite/atomic_file.hpp>
-#include <shearbench/suite/collision.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/atomic_file.hpp>
+#include <shearbench/io/program_location.hpp>
+#include <shearbench/io/validate.hpp>
+#include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/shear_run.hpp>
+#include <shearbench/runs/plan.hpp>
+#include <shearbench/runs/shear_execution.hpp>
 
-#include <shearbench/suite/plan.hpp>
-#include <shearbench/suite/shear_run.hpp>
-
+#include "benchmark_table_option.hpp"
 #include "commands.hpp"
 #include "scene_options.hpp"
-#include "shear_execution.hpp"
 
 namespace shearbench::cli {
-
-namespace {
-
-int available_threads() { return static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))); }
-
-}  // namespace
 
 void add_shear_command(CLI::App& app) {
   struct Options {
     ShearSceneOptions box;
     std::optional<std::string> kernel;  // empty: the planner's choice
     std::optional<int> threads;
-    std::optional<std::string> out;  // absent: no files; present: never empty
+    std::optional<std::string> benchmarks;  // absent: found as find_benchmark_table says
+    std::optional<std::string> out;         // absent: no files; present: never empty
     std::string checkpoint;
     std::uint64_t checkpoint_every = 10000;
     std::uint64_t dump_every = 0;
@@ -53,8 +49,9 @@ void add_shear_command(CLI::App& app) {
       ->check(integer_in("warm-up steps", 0))
       ->capture_default_str();
   command->add_option("--kernel", options->kernel,
-                      "Contact kernel (see `shearbench kernels`); default: the planner's choice from "
-                      "results/benchmarks.csv (as `shearbench plan`), in double precision");
+                      "Contact kernel (see `shearbench kernels`); default: the planner's choice from the "
+                      "benchmark table (as `shearbench plan`, --benchmarks), in double precision");
+  add_benchmarks_option(*command, options->benchmarks);
   command->add_option("--threads", options->threads, "OpenMP threads; default: the planner's choice");
   command->add_option("--out", options->out, "Write stress_series.csv, velocity_profile.csv and summary.json here");
   command->add_option("--checkpoint", options->checkpoint,
@@ -71,23 +68,25 @@ void add_shear_command(CLI::App& app) {
   command->callback([options] {
     ShearScene s = options->box.with_law();
     s.stability_check = !options->no_stability_check;
-    // The kernel and threads asked for, or the planner's choice (suite/plan.hpp)
+    // The kernel and threads asked for, or the planner's choice (shearbench/runs/plan.hpp)
     // among the double-precision kernels, from the measured benchmarks; then
     // the whole scene is checked, once.
     Scene planned;
     planned.kind = SceneKind::shear;
     planned.shear = s;
     planned.precision = "double";
-    const std::filesystem::path table = SHEARBENCH_SOURCE_DIR "/results/benchmarks.csv";
+    const bool planned_kernel = !options->kernel || !options->threads;
+    const BenchmarkTable table =
+        planned_kernel ? find_benchmark_table(benchmark_table_flag(options->benchmarks), program_directory())
+                       : BenchmarkTable{};
     const Plan plan =
-        make_plan(planned, std::filesystem::exists(table) ? read_benchmark_table(table) : std::vector<BenchmarkRow>{},
-                  {options->kernel, options->threads, available_threads(), std::nullopt});
+        make_plan_from_table(planned, table, {options->kernel, options->threads, available_threads(), std::nullopt});
     s.kernel = plan.kernel;
     s.threads = plan.threads;
     const CheckedShearScene checked = validate(s);
     if (!options->kernel && !options->quiet && !options->json) {
-      fmt::print(stderr, "shearbench: kernel {} on {} thread(s), the planner's choice: {}\n", plan.kernel, plan.threads,
-                 plan.kernel_reason);
+      fmt::print(stderr, "shearbench: kernel {} on {} thread(s), the planner's choice: {} ({})\n", plan.kernel,
+                 plan.threads, plan.kernel_reason, describe_benchmark_table(plan));
     }
     if (!options->quiet) {
       for (const std::string& warning : shear_regime_warnings(s))

@@ -10,8 +10,9 @@
 
 #include <fmt/format.h>
 
+#include <shearbench/build_info/build_facts.hpp>
 #include <shearbench/build_info/git_revision.hpp>
-#include <shearbench/suite/openmp_defaults.hpp>
+#include <shearbench/io/openmp_defaults.hpp>
 
 #include "commands.hpp"
 
@@ -24,8 +25,8 @@ int main(int argc, char** argv) {
   app.set_version_flag(
       "--version",
       fmt::format("shearbench {}\ngit revision {}\nbuild type {}\ncompiler g++ {}\nflags {}\nopenmp {}",
-                  SHEARBENCH_VERSION, shearbench::git_revision(), SHEARBENCH_BUILD_TYPE, __VERSION__,
-                  SHEARBENCH_CXX_FLAGS, shearbench::describe(shearbench::openmp_environment())),
+                  shearbench::project_version(), shearbench::git_revision(), shearbench::build_type(), __VERSION__,
+                  shearbench::cxx_flags(), shearbench::describe(shearbench::openmp_environment())),
       "Print the version, git revision, build flags and OpenMP settings, and exit");
   app.require_subcommand(1);
   app.fallthrough(false);

@@ -13,8 +13,8 @@
 
 #include <shearbench/physics/contact_law.hpp>
 #include <shearbench/physics/contact_scheme.hpp>
-#include <shearbench/suite/shear_scene.hpp>
-#include <shearbench/suite/validate.hpp>
+#include <shearbench/io/validate.hpp>
+#include <shearbench/harness/shear_scene.hpp>
 
 #include "integer_option.hpp"
 
@@ -56,9 +56,7 @@ inline CLI::Option* add_precision_option(CLI::App& command, std::string& precisi
 }
 
 // --dump-every N: particle configurations every N steps as extended XYZ
-// (configurations.xyz in the output folder; suite/configuration_dump.hpp).
-inline constexpr const char* kConfigurationDumpFile = "configurations.xyz";
-
+// (kConfigurationDumpFile in the output folder; shearbench/formats/configuration_dump.hpp).
 inline CLI::Option* add_dump_option(CLI::App& command, std::uint64_t& every) {
   return command
       .add_option("--dump-every", every,

@@ -23,7 +23,7 @@ Stresses are the suite's sigma, tension positive, m/(a T_n^2) (reference/PHYSICS
 section 7): the deck's stress file holds LAMMPS's momentum fluxes c_pvir (contacts)
 and c_pkin (streaming), compression positive, so sigma_c = -c_pvir, sigma_s = -c_pkin.
 
-Statistics are those of the suite (suite/src/statistics.cpp, reference/PHYSICS.md
+Statistics are those of the suite (suite/analysis/statistics.cpp, reference/PHYSICS.md
 section 10), ported here line for line: the transient is cut by MSER-5 on each
 engine's total sigma_xz (the rule of `shearbench rheology`); both engines are then
 averaged over the same samples, from the later of the two cuts to the end; every
@@ -66,7 +66,7 @@ def fail(message):
     sys.exit(2)
 
 
-# ---- Statistics: suite/src/statistics.cpp, line for line -------------------
+# ---- Statistics: suite/analysis/statistics.cpp, line for line -------------------
 
 def _check_samples(series, minimum, what):
     if len(series) < minimum:

@@ -8,7 +8,7 @@
 #include <random>
 
 #include <shearbench/kernels/kernel.hpp>
-#include <shearbench/suite/shear_run.hpp>
+#include <shearbench/harness/shear_run.hpp>
 
 namespace shearbench::test {
 

@@ -1,0 +1,51 @@
+#pragma once
+// One point of a rheology study, run to its strain budget in its own folder and
+// resumable at any step, then analysed: the steady state cut from the data, the
+// mean stresses with standard errors and autocorrelation times, C2, the velocity
+// profile per window and the shear band it may show, and the crystal order
+// (reference/PHYSICS.md sections 7, 10 and 11).
+//
+// The folder holds, while the point runs:
+//   checkpoint.bin                  the run (ShearRun::write_checkpoint)
+//   windows.json, windows.prev.json the profile/order windows so far, tagged with
+//                                   the step they belong to (the one matching
+//                                   the checkpoint is used on resume)
+// and, once it is done:
+//   series.csv    stress samples: step, strain, total/collisional/streaming
+//                 xx, yy, zz, xz (tension positive), contacts per particle
+//   profiles.csv  per window and z bin: v_x mean, standard error, particle samples
+//   order.csv     per window: Q6 and the fcc (111) translational order
+//   summary.json  the analysis (its presence marks the point done), with its
+//                 provenance: the version and git revision of the build that
+//                 finished it and of every build that ran part of it, in order
+// Units: the scene's (a, m, T_n); stresses tension positive unless named P.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+
+#include <shearbench/runs/rheology_study.hpp>
+
+namespace shearbench {
+
+// True when the folder's summary.json exists (the point is done).
+[[nodiscard]] bool rheology_point_done(const std::filesystem::path& folder);
+
+struct PointRunInfo {
+  std::uint64_t steps_taken = 0;  // by this call
+  double wall_seconds = 0.0;      // of this call
+  bool finished = false;          // false: stopped by *stop, checkpoint written
+};
+
+// Runs (or resumes, when checkpoint.bin is there) the point into `folder`,
+// creating it. Calls `progress` with the fraction done after each window.
+// Checks *stop between windows' snapshots; on a stop writes the checkpoint and
+// returns unfinished. Throws UnstableRunError (nothing overwritten) when the
+// run goes unstable, std::invalid_argument for a folder that holds another
+// point's checkpoint.
+PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesystem::path& folder,
+                                const std::atomic<bool>* stop = nullptr,
+                                const std::function<void(double)>& progress = {});
+
+}  // namespace shearbench
