@@ -1,7 +1,6 @@
 // The registry's names, thread ranges and facts (thread invariance, crosscheck
-// tolerance, precision twin, display order), the precision twins found from
-// them, and the harness's catalogue (what the command line sees) agreeing with
-// the registry field by field.
+// tolerance, precision twin, display order) and the precision twins found from
+// them.
 
 #include <algorithm>
 #include <stdexcept>
@@ -12,7 +11,6 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/kernels/registry.hpp>
-#include <shearbench/harness/kernel_catalogue.hpp>
 
 namespace shearbench {
 namespace {
@@ -85,31 +83,6 @@ TEST(KernelRegistry, PrecisionTwinsAreMutualAndAtTheOtherPrecision) {
         << error.what();
   }
   EXPECT_THROW((void)kernel_at_precision("simd", "half"), std::invalid_argument);
-}
-
-TEST(KernelCatalogue, IsTheRegistryFieldByField) {
-  const auto registry = registered_kernels();
-  const auto catalogue = catalogue::kernels();
-  ASSERT_EQ(catalogue.size(), registry.size());
-  for (std::size_t i = 0; i < registry.size(); ++i) {
-    const KernelInfo& k = registry[i];
-    const KernelEntry& e = catalogue[i];
-    SCOPED_TRACE(std::string(k.name));
-    EXPECT_EQ(e.name, k.name);
-    EXPECT_EQ(e.description, k.description);
-    EXPECT_EQ(e.max_threads, k.max_threads);
-    EXPECT_EQ(e.crosscheck_tolerance, k.crosscheck_tolerance);
-    EXPECT_EQ(e.precision, k.precision);
-    EXPECT_EQ(e.thread_invariant, k.thread_invariant);
-    EXPECT_EQ(e.precision_twin, k.precision_twin);
-    EXPECT_EQ(e.display_order, k.display_order);
-    std::vector<std::string_view> schemes;
-    for (const NamedScheme& s : kContactSchemes) {
-      if (implements(k, s.scheme)) schemes.push_back(s.name);
-    }
-    EXPECT_EQ(e.schemes, schemes);
-    EXPECT_EQ(catalogue::at_precision(k.name, k.precision), k.name);
-  }
 }
 
 }  // namespace

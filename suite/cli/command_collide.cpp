@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/kernels/registry.hpp>
 #include <shearbench/harness/collision.hpp>
-#include <shearbench/harness/kernel_catalogue.hpp>
 #include <shearbench/formats/json_output.hpp>
 
 #include "commands.hpp"
@@ -38,7 +38,7 @@ void add_collide_command(CLI::App& app) {
                     "Run explicit Euler even where dt > 2 T_r makes it unstable");
   command->add_flag("--json", options->json, "Print one JSON object");
   command->callback([options] {
-    options->setup.kernel = catalogue::at_precision(options->setup.kernel, options->precision);
+    options->setup.kernel = kernel_at_precision(options->setup.kernel, options->precision);
     const CollisionSetup& setup = options->setup;
     const CollisionMeasurement simulated = simulate_collision(setup);
     const auto analytic = setup.model == ContactModel::series ? reference::series_collision(setup.ratio)

@@ -14,9 +14,9 @@
 
 #include <fmt/format.h>
 
+#include <shearbench/kernels/registry.hpp>
 #include <shearbench/io/validate.hpp>
 #include <shearbench/harness/collision.hpp>
-#include <shearbench/harness/kernel_catalogue.hpp>
 #include <shearbench/harness/shear_run.hpp>
 
 #include "commands.hpp"
@@ -98,7 +98,7 @@ void add_crosscheck_command(CLI::App& app) {
     auto run = [&](const std::string& kernel, int threads) {
       KernelSetup k = setup;
       k.threads = threads;
-      auto instance = catalogue::make(kernel, k);
+      auto instance = make_kernel(kernel, k);
       instance->load(start);
       for (std::uint64_t step = 0; step < options->box.scene.steps; ++step) instance->step(false);
       SystemState out;
@@ -114,7 +114,7 @@ void add_crosscheck_command(CLI::App& app) {
     fmt::print("{:<16} {:>7} {:>11} {:>11} {:>11} {:>9} {:>10}  {}\n", "kernel", "threads", "position", "velocity",
                "force", "unmatched", "tolerance", "verdict");
     bool all_pass = true;
-    for (const KernelEntry& info : catalogue::kernels()) {
+    for (const KernelInfo& info : registered_kernels()) {
       if (info.name == "oracle") continue;
       for (int threads = 1; threads <= std::min(info.max_threads, 2); ++threads) {
         const Difference d = compare(reference, run(std::string(info.name), threads), setup.box.side);

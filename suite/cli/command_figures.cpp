@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 
 #include <shearbench/reference/binary_collision.hpp>
+#include <shearbench/kernels/registry.hpp>
 #include <shearbench/io/atomic_file.hpp>
 #include <shearbench/harness/collision.hpp>
-#include <shearbench/harness/kernel_catalogue.hpp>
 #include <shearbench/analysis/convergence.hpp>
 
 #include "commands.hpp"
@@ -95,7 +95,7 @@ void add_figures_command(CLI::App& app) {
   command->callback([out] {
     require_output_path("--out", *out);
     Figures figures;
-    for (const KernelEntry& kernel : catalogue::kernels()) {
+    for (const KernelInfo& kernel : registered_kernels()) {
       for (const ContactModel model : {ContactModel::series, ContactModel::parallel}) {
         simulate_kernel(kernel.name, model, figures);
       }

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <shearbench/harness/kernel_catalogue.hpp>
+#include <shearbench/kernels/registry.hpp>
 #include <shearbench/formats/json_output.hpp>
 
 #include "commands.hpp"
@@ -14,7 +14,11 @@
 namespace shearbench::cli {
 namespace {
 
-nlohmann::json kernel_json(const KernelEntry& kernel) {
+nlohmann::json kernel_json(const KernelInfo& kernel) {
+  nlohmann::json schemes = nlohmann::json::array();
+  for (const NamedScheme& s : kContactSchemes) {
+    if (implements(kernel, s.scheme)) schemes.push_back(s.name);
+  }
   return {
       {"name", kernel.name},
       {"description", kernel.description},
@@ -25,7 +29,7 @@ nlohmann::json kernel_json(const KernelEntry& kernel) {
       {"precision_twin",
        kernel.precision_twin.empty() ? nlohmann::json(nullptr) : nlohmann::json(kernel.precision_twin)},
       {"display_order", kernel.display_order},
-      {"schemes", kernel.schemes},
+      {"schemes", schemes},
   };
 }
 
@@ -41,11 +45,11 @@ void add_kernels_command(CLI::App& app) {
   command->callback([json] {
     if (*json) {
       nlohmann::json kernels = nlohmann::json::array();
-      for (const KernelEntry& kernel : catalogue::kernels()) kernels.push_back(kernel_json(kernel));
+      for (const KernelInfo& kernel : registered_kernels()) kernels.push_back(kernel_json(kernel));
       fmt::print("{}\n", nlohmann::json{{"kernels", kernels}, {"openmp", openmp_json()}}.dump(2));
       return;
     }
-    for (const KernelEntry& kernel : catalogue::kernels()) {
+    for (const KernelInfo& kernel : registered_kernels()) {
       fmt::print("{:<16} threads 1..{:<3} {}\n", kernel.name, kernel.max_threads, kernel.description);
     }
   });

@@ -4,5 +4,5 @@
 add_library(shearbench_runs plan.cpp rheology_point.cpp rheology_study.cpp shear_execution.cpp)
 target_include_directories(shearbench_runs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(shearbench_runs PUBLIC shearbench_formats
-                                      PRIVATE shearbench_kernels shearbench_build_info tomlplusplus::tomlplusplus
+                                      PRIVATE shearbench_build_info tomlplusplus::tomlplusplus
                                               shearbench_options)

@@ -35,3 +35,13 @@ foreach(probe IN LISTS floor_probes)
   set_tests_properties(Floors.${floor}_reaches_up PROPERTIES
                        PASS_REGULAR_EXPRESSION "shearbench/${above_header}: No such file or directory")
 endforeach()
+
+# Above the kernels, only the registry's header is seen: not a kernel's own
+# headers (kernels/ is the kernel library's private include path).
+file(WRITE ${floor_probe_dir}/runs_reaches_a_kernel.cpp "#include <aos/aos_kernel.hpp>\n")
+add_library(floor_probe_runs_reaches_a_kernel OBJECT EXCLUDE_FROM_ALL ${floor_probe_dir}/runs_reaches_a_kernel.cpp)
+target_link_libraries(floor_probe_runs_reaches_a_kernel PRIVATE shearbench_runs)
+add_test(NAME Floors.runs_reaches_a_kernel
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target floor_probe_runs_reaches_a_kernel)
+set_tests_properties(Floors.runs_reaches_a_kernel PROPERTIES RESOURCE_LOCK build_tree TIMEOUT 300 ENVIRONMENT LC_ALL=C
+                     PASS_REGULAR_EXPRESSION "aos/aos_kernel.hpp: No such file or directory")
