@@ -353,6 +353,27 @@ TEST(CommandLine, ThePlannerFindsItsTableByFlagVariableOrBesideTheProgramAndSays
   std::filesystem::remove_all(dir);
 }
 
+// shear --out writes the run as a scene file that `run` repeats step for step.
+TEST(CommandLine, TheSceneFileThatShearWritesRepeatsTheRun) {
+  const auto dir = scratch("repeat");
+  const Outcome first =
+      run("shear --n 108 --phi 0.55 --ratio 0.2 --shear-rate 0.02 --dt 0.015 --steps 300 --warmup 50 "
+          "--sample-every 5 --seed 7 --kernel soa --threads 1 --quiet --out " +
+          (dir / "shear").string());
+  ASSERT_EQ(first.status, 0) << first.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "shear" / "scene.toml"));
+  const Outcome again =
+      run("run " + (dir / "shear" / "scene.toml").string() + " --quiet --out " + (dir / "run").string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(read_text(dir / "run" / "stress_series.csv"), read_text(dir / "shear" / "stress_series.csv"));
+  EXPECT_EQ(read_text(dir / "run" / "velocity_profile.csv"), read_text(dir / "shear" / "velocity_profile.csv"));
+  const auto parameters = [](const std::filesystem::path& summary) {
+    return nlohmann::json::parse(read_text(summary))["parameters"];
+  };
+  EXPECT_EQ(parameters(dir / "run" / "summary.json"), parameters(dir / "shear" / "summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
 // The build puts the main job's table beside the program.
 TEST(CommandLine, TheBuildPutsTheMeasuredTableBesideTheProgram) {
   const auto beside = std::filesystem::path(SHEARBENCH_EXECUTABLE).parent_path() / "benchmarks.csv";

@@ -16,6 +16,7 @@
 #include <shearbench/io/validate.hpp>
 #include <shearbench/harness/collision.hpp>
 #include <shearbench/harness/shear_run.hpp>
+#include <shearbench/formats/scene_file.hpp>
 #include <shearbench/runs/plan.hpp>
 #include <shearbench/runs/shear_execution.hpp>
 
@@ -53,7 +54,9 @@ void add_shear_command(CLI::App& app) {
                       "benchmark table (as `shearbench plan`, --benchmarks), in double precision");
   add_benchmarks_option(*command, options->benchmarks);
   command->add_option("--threads", options->threads, "OpenMP threads; default: the planner's choice");
-  command->add_option("--out", options->out, "Write stress_series.csv, velocity_profile.csv and summary.json here");
+  command->add_option("--out", options->out,
+                      "Write stress_series.csv, velocity_profile.csv, summary.json and scene.toml (the run as a scene "
+                      "file, for `shearbench run`) here");
   command->add_option("--checkpoint", options->checkpoint,
                       "Checkpoint file: resumed from when it exists, written every --checkpoint-every steps, at "
                       "the end, and on SIGINT/SIGTERM (then the run stops with status 130)");
@@ -99,6 +102,14 @@ void add_shear_command(CLI::App& app) {
     execution.checkpoint_every = options->checkpoint_every;
     execution.dump_every = options->dump_every;
     execution.progress = !options->quiet;
+    // The scene as a file, so that `shearbench run DIR/scene.toml` repeats the run.
+    if (!execution.out.empty()) {
+      try {
+        execution.extra_files.emplace_back("scene.toml", shear_scene_file(s, "shear"));
+      } catch (const std::invalid_argument& error) {
+        if (!options->quiet) fmt::print(stderr, "shearbench: warning: scene.toml is not written: {}\n", error.what());
+      }
+    }
     const nlohmann::json summary = execute_shear(checked, execution);
     if (options->json) {
       fmt::print("{}\n", summary.dump(2));

@@ -3,11 +3,20 @@
 #include <shearbench/build_info/build_facts.hpp>
 #include <shearbench/build_info/git_revision.hpp>
 #include <shearbench/io/openmp_defaults.hpp>
+#include <shearbench/harness/scene_fields.hpp>
 
 namespace shearbench {
 
 nlohmann::json tensor_json(const Mat3& t) {
   return {{"xx", t(0, 0)}, {"yy", t(1, 1)}, {"zz", t(2, 2)}, {"xy", t(0, 1)}, {"xz", t(0, 2)}, {"yz", t(1, 2)}};
+}
+
+nlohmann::json scene_parameters_json(const ShearScene& scene) {
+  nlohmann::json parameters = nlohmann::json::object();
+  for (const SceneField& field : scene_fields()) {
+    std::visit([&](const auto& value) { parameters[std::string(field.summary_key)] = value; }, field.value(scene));
+  }
+  return parameters;
 }
 
 nlohmann::json optional_json(const std::optional<double>& value) {

@@ -1,5 +1,6 @@
 #include <shearbench/formats/scene_file.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -8,6 +9,8 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <variant>
+#include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -15,6 +18,7 @@
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/io/read_file.hpp>
 #include <shearbench/io/validate.hpp>
+#include <shearbench/harness/scene_fields.hpp>
 
 namespace shearbench {
 namespace {
@@ -373,6 +377,64 @@ CheckedShearScene checked_shear_scene(const Scene& scene) {
 
 Scene load_scene(const std::filesystem::path& path) {
   return parse_scene(read_file_whole(path, "scene file"), path.string());
+}
+
+namespace {
+
+// A value as TOML writes it: a double with a point or an exponent (so that it
+// reads back as a float), shortest round-trip; a string quoted.
+std::string toml_text(const SceneFileEntry& entry) {
+  return std::visit(
+      [&](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, double>) {
+          if (std::isnan(v)) return "nan";
+          if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+          std::string text = fmt::format("{}", v);
+          if (text.find_first_of(".e") == std::string::npos) text += ".0";
+          return text;
+        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+          if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+            throw std::invalid_argument(
+                fmt::format("{}.{} = {} cannot be written to a scene file: TOML's integers "
+                            "end at 2^63 - 1",
+                            entry.table, entry.key, v));
+          }
+          return fmt::format("{}", v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return v ? "true" : "false";
+        } else {
+          std::string quoted = "\"";
+          for (const char c : v) {
+            if (c == '"' || c == '\\') quoted += '\\';
+            quoted += c;
+          }
+          return quoted + "\"";
+        }
+      },
+      entry.value);
+}
+
+}  // namespace
+
+std::string shear_scene_file(const ShearScene& scene, std::string_view name) {
+  std::vector<SceneFileEntry> entries;
+  for (const SceneField& field : scene_fields()) {
+    if (auto entry = scene_file_entry(field, scene)) entries.push_back(*entry);
+  }
+  std::string text = fmt::format("name = \"{}\"\nkind = \"shear\"\n", name);
+  // Tables in the order of their first field, each field under its table.
+  std::vector<std::string_view> tables;
+  for (const SceneFileEntry& e : entries) {
+    if (std::find(tables.begin(), tables.end(), e.table) == tables.end()) tables.push_back(e.table);
+  }
+  for (const std::string_view table : tables) {
+    text += fmt::format("\n[{}]\n", table);
+    for (const SceneFileEntry& e : entries) {
+      if (e.table == table) text += fmt::format("{} = {}\n", e.key, toml_text(e));
+    }
+  }
+  return text;
 }
 
 }  // namespace shearbench

@@ -147,20 +147,6 @@ void check_integrity(const std::string& bytes, const std::string& name) {
 
 }  // namespace
 
-std::string scene_fingerprint(const ShearScene& s) {
-  // Shortest round-trip formatting: equal text means equal doubles.
-  std::string fingerprint = fmt::format(
-      "N={} phi={} a={} m={} model={} K={} R={} r0={} gamma={} dt={} warmup={} sample_every={} bins={} seed={} "
-      "sweeps={} skin={} scheme={}",
-      s.particles, s.volume_fraction, s.radius, s.mass, to_string(s.model), s.law.stiffness, s.law.dashpot,
-      s.law.contact_distance, s.shear_rate, s.dt, s.warmup_steps, s.sample_every, s.profile_bins, s.seed,
-      s.packing_sweeps, s.skin, to_string(s.scheme));
-  // Appended only for the random start, so that fcc runs keep the fingerprint
-  // of the checkpoints written before the start could be chosen.
-  if (s.initial == InitialState::random) fingerprint += " initial=random";
-  return fingerprint;
-}
-
 void write_checkpoint(const std::filesystem::path& path, const ShearCheckpoint& c) {
   Writer w;
   for (const char byte : kMagic) w.put(byte);

@@ -39,15 +39,10 @@ struct ShearProgress {
 };
 
 struct ShearCheckpoint {
-  std::string scene;  // scene_fingerprint of the run
+  std::string scene;  // scene_fingerprint of the run (scene_fields.hpp)
   SystemState state;
   ShearProgress progress;
 };
-
-// Every scene parameter that changes the trajectory or its averages, as text;
-// steps, kernel and threads are left out so that a run can be extended or moved
-// to another kernel.
-[[nodiscard]] std::string scene_fingerprint(const ShearScene& scene);
 
 void write_checkpoint(const std::filesystem::path& path, const ShearCheckpoint& checkpoint);
 // Throws std::invalid_argument naming the file and what is wrong when it is

@@ -8,6 +8,7 @@
 
 #include <shearbench/kernels/registry.hpp>
 #include <shearbench/harness/packing.hpp>
+#include <shearbench/harness/scene_fields.hpp>
 
 #include "checkpoint_format.hpp"
 

@@ -20,6 +20,7 @@
 #include <shearbench/analysis/order_parameter.hpp>
 #include <shearbench/analysis/shear_band.hpp>
 #include <shearbench/analysis/statistics.hpp>
+#include <shearbench/formats/json_output.hpp>
 
 namespace shearbench {
 namespace {
@@ -372,24 +373,17 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
        {{"version", project_version()}, {"git_revision", git_revision()}, {"builds", builds_json(record.builds)}}},
       {"units", fmt::format("a = {}, m = {}, T_n = {}; stress in m/(a T_n^2), tension positive; P compression positive",
                             scene.radius, scene.mass, time_unit)},
+      // Every field of the scene (scene_fields.hpp), then the point's own.
       {"parameters",
-       {{"n", scene.particles},
-        {"phi", scene.volume_fraction},
-        {"restitution", point.restitution},
-        {"ratio", scene.law.ratio(scene.mass)},
-        {"shear_rate", scene.shear_rate},
-        {"shear_rate_times_Tn", scene.shear_rate * time_unit},
-        {"dt", scene.dt},
-        {"steps", scene.steps},
-        {"strain", point.strain},
-        {"seed", scene.seed},
-        {"initial", to_string(scene.initial)},
-        {"sample_every", scene.sample_every},
-        {"model", to_string(scene.model)},
-        {"scheme", to_string(scene.scheme)},
-        {"kernel", scene.kernel},
-        {"threads", scene.threads},
-        {"box_side", side}}},
+       [&] {
+         nlohmann::json parameters = scene_parameters_json(scene);
+         parameters["restitution"] = point.restitution;
+         parameters["ratio"] = scene.law.ratio(scene.mass);
+         parameters["shear_rate_times_Tn"] = scene.shear_rate * time_unit;
+         parameters["strain"] = point.strain;
+         parameters["box_side"] = side;
+         return parameters;
+       }()},
       {"steady_state",
        {{"rule", "MSER-5 on sigma_xz; averages end at a shear band's onset"},
         {"from_strain", cut < samples.size() ? nlohmann::json(strain_of(samples[cut].step)) : nlohmann::json(nullptr)},

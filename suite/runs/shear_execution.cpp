@@ -77,25 +77,14 @@ nlohmann::json summary_json(const ShearScene& scene, const ShearResult& result) 
          "T_n = sqrt(m/K) have the values given here; stress is force per area in those units, "
          "sigma a T_n^2 / m in the paper's dimensionless form"}}},
       {"stress_convention", "tension positive (paper eqs. 13, 22): sigma = -(P_collisional + P_streaming)"},
+      // Every field of the scene (scene_fields.hpp), then what follows from them.
       {"parameters",
-       {{"n", scene.particles},
-        {"phi", scene.volume_fraction},
-        {"ratio", ratio},
-        {"model", to_string(scene.model)},
-        {"scheme", to_string(scene.scheme)},
-        {"shear_rate", scene.shear_rate},
-        {"dt", scene.dt},
-        {"steps", scene.steps},
-        {"warmup", scene.warmup_steps},
-        {"sample_every", scene.sample_every},
-        {"kernel", scene.kernel},
-        {"threads", scene.threads},
-        {"seed", scene.seed},
-        {"skin", scene.skin},
-        {"contact_distance", scene.law.contact_distance},
-        {"packing_sweeps", scene.packing_sweeps},
-        {"initial", to_string(scene.initial)},
-        {"box_side", result.side}}},
+       [&] {
+         nlohmann::json parameters = scene_parameters_json(scene);
+         parameters["ratio"] = ratio;
+         parameters["box_side"] = result.side;
+         return parameters;
+       }()},
       {"build", build_json()},
       {"stress",
        {{"collisional", tensor_or_null(result, result.mean_collisional)},

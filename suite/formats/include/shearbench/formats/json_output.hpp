@@ -8,11 +8,16 @@
 #include <shearbench/physics/units.hpp>
 #include <shearbench/reference/binary_collision.hpp>
 #include <shearbench/harness/collision.hpp>
+#include <shearbench/harness/shear_scene.hpp>
 
 namespace shearbench {
 
 // {"xx": ..., "yy": ..., "zz": ..., "xy": ..., "xz": ..., "yz": ...}
 [[nodiscard]] nlohmann::json tensor_json(const Mat3& tensor);
+
+// A shear scene's parameters, every field of scene_fields.hpp under its
+// summary key (the parameters of a run's summary.json).
+[[nodiscard]] nlohmann::json scene_parameters_json(const ShearScene& scene);
 
 // A value or null.
 [[nodiscard]] nlohmann::json optional_json(const std::optional<double>& value);

@@ -42,6 +42,12 @@ struct Scene {
 [[nodiscard]] Scene parse_scene(std::string_view text, const std::string& origin);
 [[nodiscard]] Scene load_scene(const std::filesystem::path& path);
 
+// A scene file that parse_scene reads back as `scene` (every field of
+// scene_fields.hpp that a file can hold, each in its shortest round-trip
+// form), named `name`. Throws std::invalid_argument naming a count that TOML's
+// 64-bit signed integers cannot hold.
+[[nodiscard]] std::string shear_scene_file(const ShearScene& scene, std::string_view name);
+
 // The shear scene of a parsed file (with the kernel and threads it holds by
 // then), checked once by validate(); its errors name the file.
 [[nodiscard]] CheckedShearScene checked_shear_scene(const Scene& scene);
