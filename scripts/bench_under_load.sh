@@ -27,6 +27,9 @@
 # The competitor is a shell busy loop, started before and killed after each
 # loaded run (and on exit, however the script ends).
 set -euo pipefail
+# The reports are modules of the package beside this script (python3 -m shearbench_reports.NAME).
+scripts_dir=$(cd "$(dirname "$0")" && pwd)
+export PYTHONPATH="$scripts_dir${PYTHONPATH:+:$PYTHONPATH}"
 
 out=""
 bench=build/release/suite/bench/shearbench_bench
@@ -97,10 +100,11 @@ for ((round = 0; round < rounds; ++round)); do
       "${clean_env[@]}" ${assignments[$index]} "$bench" --sizes="$n" --fractions="$phi" \
         --benchmark_filter="$filter" --benchmark_repetitions=1 \
         --benchmark_out="$file.tmp" --benchmark_out_format=json "${bench_args[@]}" >/dev/null
-      python3 "$(dirname "$0")/bench_stamp.py" "$file.tmp"  # the end date and load, beside the start's
+      python3 -m shearbench_reports.bench_stamp "$file.tmp"  # the end date and load, beside the start's
       stop_competitor
       mv "$file.tmp" "$file"
     done
   done
 done
-"$(dirname "$0")/bench_under_load_report.py" --out "$out/under_load.md" "$out"
+# Debian's python3, which has python3-scipy for the U test.
+/usr/bin/python3 -m shearbench_reports.bench_under_load_report --out "$out/under_load.md" "$out"

@@ -145,6 +145,9 @@ set_tests_properties(csv_format_test PROPERTIES TIMEOUT 300)
 add_test(NAME xyz_dump_test COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/xyz_dump_test.py
                                     $<TARGET_FILE:shearbench>)
 set_tests_properties(xyz_dump_test PROPERTIES TIMEOUT 300)
+# The scripts' tests import the package scripts/shearbench_reports and run its
+# modules (python3 -m); the reports that run shearbench get this build's from
+# SHEARBENCH, never a path of their own.
 add_test(NAME Scripts.BenchCompareFindsAKnownGapAndFlagsNoise
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bench_compare_test.py)
 add_test(NAME Scripts.BenchReportRangesRanksAndMachineState
@@ -163,6 +166,15 @@ add_test(NAME Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/lammps_observables_test.py
                  $<TARGET_FILE:shearbench>)
 set_tests_properties(Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics PROPERTIES TIMEOUT 300)
+add_test(NAME Scripts.AtomicWriteLeavesAReadableFileAndNoTemporary
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/atomic_write_test.py)
+set_tests_properties(Scripts.BenchCompareFindsAKnownGapAndFlagsNoise Scripts.BenchReportRangesRanksAndMachineState
+                     Scripts.LammpsReportNamesRevisionLoadAndRepeatRange Scripts.TradeoffReportResolvesAKnownDifference
+                     Scripts.BenchUnderLoadReportFindsTheSlowerSide Scripts.TransitionReportFindsAKnownJump
+                     Scripts.MuOfIReportRecoversAKnownFrictionLaw
+                     Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
+                     Scripts.AtomicWriteLeavesAReadableFileAndNoTemporary
+                     PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;SHEARBENCH=$<TARGET_FILE:shearbench>")
 
 add_subdirectory(floors)
 

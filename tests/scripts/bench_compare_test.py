@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/bench_compare.py on synthetic Google Benchmark JSON whose answer is known:
+"""shearbench_reports.bench_compare on synthetic Google Benchmark JSON whose answer is known:
 a 5 % gap in one benchmark is found (both directions), equal sides are not told apart,
 and a noisy side is flagged rather than ranked."""
 
@@ -10,7 +10,7 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "bench_compare.py")
+MODULE = ["-m", "shearbench_reports.bench_compare"]  # PYTHONPATH=scripts (tests/CMakeLists.txt sets it)
 
 
 def write_side(folder, side, factors, rounds=7, noise=0.01, seed=0):
@@ -29,9 +29,9 @@ def write_side(folder, side, factors, rounds=7, noise=0.01, seed=0):
 
 
 def compare(*args):
-    result = subprocess.run([sys.executable, SCRIPT, "compare", *args], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, *MODULE, "compare", *args], capture_output=True, text=True)
     if result.returncode != 0:
-        raise AssertionError(f"bench_compare.py failed: {result.stderr}")
+        raise AssertionError(f"bench_compare failed: {result.stderr}")
     return {line.split("|")[1].strip(): line.split("|")[-2].strip()
             for line in result.stdout.splitlines() if line.startswith("| full_step")}
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/bench_report.py and scripts/bench_stamp.py on synthetic Google Benchmark JSON
+"""shearbench_reports.bench_report and shearbench_reports.bench_stamp on synthetic Google Benchmark JSON
 whose statistics are known: min, median and max of interleaved repetitions, the spread
 flag, the ranks of kernels whose ranges overlap or not, the 2-thread speedup with its
 range, the machine state in the header, and the fallback when only aggregates were kept."""
@@ -11,7 +11,10 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts")
+from shearbench_reports.bench_stats import random_interleaving  # PYTHONPATH=scripts (tests/CMakeLists.txt)
+
+REPORT = ["-m", "shearbench_reports.bench_report"]
+STAMP = ["-m", "shearbench_reports.bench_stamp"]
 POINT = "N=10976/phi=0.6"
 
 # Five repetitions each (particle-steps/s / 1e7). soa and simd overlap (3.35 to 3.4);
@@ -87,7 +90,7 @@ def main():
         source = os.path.join(folder, "benchmarks.json")
         with open(source, "w") as out:
             json.dump(kernel_json(), out)
-        run(os.path.join(SCRIPTS, "bench_report.py"), source, folder)
+        run(*REPORT, source, folder)
         with open(os.path.join(folder, "benchmarks.md")) as f:
             markdown = f.read()
         rows = table_rows(markdown)
@@ -135,7 +138,7 @@ def main():
         busy = dict(CONTEXT, load_avg=[2.1, 2.9, 3.5])
         with open(source, "w") as out:
             json.dump(kernel_json(aggregates_only=True, context=busy), out)
-        run(os.path.join(SCRIPTS, "bench_report.py"), source, folder)
+        run(*REPORT, source, folder)
         with open(os.path.join(folder, "benchmarks.md")) as f:
             markdown = f.read()
         rows = table_rows(markdown)
@@ -158,7 +161,7 @@ def main():
         feature_source = os.path.join(folder, "feature_costs.json")
         with open(feature_source, "w") as out:
             json.dump({"context": CONTEXT, "benchmarks": rows}, out)
-        run(os.path.join(SCRIPTS, "bench_report.py"), "--features", feature_source, folder)
+        run(*REPORT, "--features", feature_source, folder)
         with open(os.path.join(folder, "feature_costs.md")) as f:
             feature_md = f.read()
         check("| model | soa | 2048 | parallel | 7.500e+07 | 7.300e+07 | 7.700e+07 | 5% | 1.04 (0.99-1.10) | "
@@ -168,10 +171,10 @@ def main():
         check("after it 1.50, 1.25, 1.00" in feature_md, "feature costs: load after")
         checks += 1
 
-        # bench_stamp.py adds the end of the run; a file that is not benchmark JSON exits 2, untouched.
+        # bench_stamp adds the end of the run; a file that is not benchmark JSON exits 2, untouched.
         with open(source, "w") as out:
             json.dump({"context": {"date": "x"}, "benchmarks": []}, out)
-        run(os.path.join(SCRIPTS, "bench_stamp.py"), source)
+        run(*STAMP, source)
         with open(source) as f:
             stamped = json.load(f)["context"]
         check(len(stamped["load_avg_after"]) == 3 and all(x >= 0 for x in stamped["load_avg_after"])
@@ -180,7 +183,7 @@ def main():
         broken = os.path.join(folder, "broken.json")
         with open(broken, "w") as out:
             out.write("[1, 2")
-        result = run(os.path.join(SCRIPTS, "bench_stamp.py"), broken, expect=2)
+        result = run(*STAMP, broken, expect=2)
         with open(broken) as f:
             check(f.read() == "[1, 2" and "broken.json" in result.stderr, "bad input: named, file untouched")
         checks += 1
@@ -189,8 +192,6 @@ def main():
         checks += 1
 
     # The interleaving is read from the recorded flags as Google Benchmark reads them.
-    sys.path.insert(0, SCRIPTS)
-    from bench_stats import random_interleaving
     flags = {"--benchmark_enable_random_interleaving": True, "--benchmark_enable_random_interleaving=false": False,
              "--benchmark_enable_random_interleaving=1 --benchmark_enable_random_interleaving=no": False,
              "--benchmark_repetitions=5": False}

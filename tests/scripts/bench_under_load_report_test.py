@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/bench_under_load_report.py on synthetic Google Benchmark JSON whose answer
+"""shearbench_reports.bench_under_load_report on synthetic Google Benchmark JSON whose answer
 is known: under load with active waiting, 2 threads at a third of 1 thread's rate
 are reported slower; with the defaults, 2 threads at 1.6x are reported faster; the
 active setting is reported slower than the defaults under load; and the OpenMP
@@ -12,7 +12,7 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "bench_under_load_report.py")
+MODULE = ["-m", "shearbench_reports.bench_under_load_report"]  # PYTHONPATH=scripts (tests/CMakeLists.txt sets it)
 BOX = "N=10976/phi=0.6"
 
 
@@ -46,10 +46,10 @@ def main():
         write_case(folder, "loaded", "defaults", {1: 2.4e7, 2: 3.8e7}, defaults, seed=2)
         write_case(folder, "alone", "active", {1: 2.4e7, 2: 4.0e7}, active, seed=3)
         write_case(folder, "loaded", "active", {1: 2.4e7, 2: 0.8e7}, active, seed=4)
-        result = subprocess.run([sys.executable, SCRIPT, folder, "--out", os.path.join(folder, "t.md")],
+        result = subprocess.run([sys.executable, *MODULE, folder, "--out", os.path.join(folder, "t.md")],
                                 capture_output=True, text=True)
         if result.returncode != 0:
-            raise AssertionError(f"bench_under_load_report.py failed: {result.stderr}")
+            raise AssertionError(f"bench_under_load_report failed: {result.stderr}")
         text = result.stdout
         assert row(text, f"simd {BOX} loaded active").startswith("b slower"), text
         assert row(text, f"simd {BOX} loaded defaults").startswith("b faster"), text
@@ -63,7 +63,7 @@ def main():
             assert written.read() == text
         # A folder without the script's files is refused, naming it.
         with tempfile.TemporaryDirectory() as empty:
-            refused = subprocess.run([sys.executable, SCRIPT, empty], capture_output=True, text=True)
+            refused = subprocess.run([sys.executable, *MODULE, empty], capture_output=True, text=True)
             assert refused.returncode != 0 and empty in refused.stderr, refused.stderr
     print("ok")
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""suite/lammps/lammps_observables.py on synthetic runs (`--from`): both engines' files are
+"""shearbench_reports.lammps_observables on synthetic runs (`--from`): both engines' files are
 written from known correlated series (AR(1) about known means, after a known transient), in
 each engine's own convention (the suite's stress_series.csv tension positive, LAMMPS's stress
 file the momentum flux, compression positive, with its step-0 row). Checks: the means come
@@ -7,9 +7,11 @@ back with the suite's sign convention on both sides; the blocking error matches 
 exact one; the transient is cut and both sides averaged over the same steps; z is the
 difference over the combined error; a known offset on one component is found in exactly the
 observables that contain it; runs that share their first half are reported as tracking until
-the step where they part; a slow drift is found between the window's halves; bad input exits with status 2 and writes nothing. And the port of the
-suite's statistics gives, on a small rheology point's series.csv, the numbers of that point's
-summary.json (argument: the shearbench program)."""
+the step where they part; a slow drift is found between the window's halves; bad input exits
+with status 2 and writes nothing. And the port of the suite's statistics
+(shearbench_reports.suite_statistics, a mirror of suite/analysis/statistics.cpp) gives, on a
+small rheology point's series.csv, the numbers of that point's summary.json (argument: the
+shearbench program). PYTHONPATH=scripts (tests/CMakeLists.txt sets it)."""
 
 import json
 import math
@@ -19,10 +21,9 @@ import subprocess
 import sys
 import tempfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, "..", "..", "suite", "lammps", "lammps_observables.py")
-sys.path.insert(0, os.path.dirname(SCRIPT))
-import lammps_observables as observables  # noqa: E402
+from shearbench_reports import suite_statistics
+
+MODULE = ["-m", "shearbench_reports.lammps_observables"]
 
 SAMPLES, EVERY, TRANSIENT = 2000, 10, 200  # samples, steps between them, transient (samples)
 RHO = 0.8  # AR(1) coefficient: tau = (1 + rho) / (2 (1 - rho)) = 4.5 samples
@@ -92,10 +93,10 @@ def analyse(lammps, suite):
         source = os.path.join(folder, "runs")
         write_run(source, lammps, suite)
         out = os.path.join(folder, "out", "observables.json")
-        result = subprocess.run([sys.executable, SCRIPT, "--from", source, "--out", out], capture_output=True,
+        result = subprocess.run([sys.executable, *MODULE, "--from", source, "--out", out], capture_output=True,
                                 text=True)
         if result.returncode != 0:
-            raise AssertionError(f"lammps_observables.py failed: {result.stderr}")
+            raise AssertionError(f"lammps_observables failed: {result.stderr}")
         with open(os.path.join(folder, "out", "observables.md")) as f:
             md = f.read()
         with open(out) as f:
@@ -191,15 +192,15 @@ def check_drift():
 
 def check_statistics_port():
     # The port's rules on small series whose answers follow from the definitions.
-    assert observables.steady_state_start([10.0] * 20 + [1.0, 2.0] * 40) == 20
-    constant = observables.estimate_mean([3.0] * 16)
+    assert suite_statistics.steady_state_start([10.0] * 20 + [1.0, 2.0] * 40) == 20
+    constant = suite_statistics.estimate_mean([3.0] * 16)
     assert constant["standard_error"] == 0.0 and constant["converged"] and constant["block_length"] == 1
-    white = observables.estimate_mean([1.0, -1.0] * 4)  # anticorrelated: blocks of 2 are constant
+    white = suite_statistics.estimate_mean([1.0, -1.0] * 4)  # anticorrelated: blocks of 2 are constant
     assert [round(x, 12) for x in (white["mean"], white["variance"])] == [0.0, round(8 / 7, 12)], white
-    assert observables.integrated_autocorrelation_time([5.0] * 4) == 0.5
+    assert suite_statistics.integrated_autocorrelation_time([5.0] * 4) == 0.5
     for bad in ([1.0] * 7, [1.0] * 7 + [math.nan]):
         try:
-            observables.estimate_mean(bad)
+            suite_statistics.estimate_mean(bad)
         except ValueError:
             continue
         raise AssertionError(f"estimate_mean accepted {bad}")
@@ -255,13 +256,13 @@ def check_port_against_the_suite(shearbench):
             columns = list(zip(*[[float(v) for v in line.split(",")] for line in f if line.strip()]))
         series = dict(zip(header, columns))
     assert summary["band"]["onset_strain"] is None, summary["band"]  # the averages run to the end
-    cut = observables.steady_state_start(list(series["sigma_total_xz"]))
+    cut = suite_statistics.steady_state_start(list(series["sigma_total_xz"]))
     assert math.isclose(series["strain"][cut], summary["steady_state"]["from_strain"], rel_tol=1e-9), cut
     assert len(series["strain"]) - cut == summary["steady_state"]["samples"], (cut, summary["steady_state"])
     compared = 0
     for part in ("total", "collisional", "streaming"):
         for component in ("xx", "yy", "zz", "xz"):
-            mine = observables.estimate_mean(list(series[f"sigma_{part}_{component}"][cut:]))
+            mine = suite_statistics.estimate_mean(list(series[f"sigma_{part}_{component}"][cut:]))
             theirs = summary["stress"][part][component]
             # series.csv holds 10 significant digits.
             assert math.isclose(mine["mean"], theirs["mean"], rel_tol=1e-7), (part, component, mine, theirs)
@@ -274,16 +275,23 @@ def check_port_against_the_suite(shearbench):
     assert compared == 12
 
 
-def check_bad_input():
+def check_bad_input(shearbench):
+    # Each refusal names its cause; a run without the programs names the flag and the variable
+    # it could have come from (no build folder is assumed).
+    others = {k: v for k, v in os.environ.items() if k not in ("SHEARBENCH", "SHEARBENCH_LAMMPS_DRIVER")}
     with tempfile.TemporaryDirectory() as folder:
         out = os.path.join(folder, "out", "observables.json")
-        for arguments, words in ((["--from", os.path.join(folder, "absent")], "holds no run.json"),
-                                 (["--phi", "0.9"], "--phi 0.9 is out of range"),
-                                 (["--steps", "100"], "--steps 100 is out of range"),
-                                 (["--out", os.path.join(folder, "table.md")], "must name a .json file")):
-            result = subprocess.run([sys.executable, SCRIPT, "--out", out] + arguments, capture_output=True, text=True)
+        for arguments, env, words in (
+                (["--from", os.path.join(folder, "absent")], None, ["holds no run.json"]),
+                (["--phi", "0.9"], None, ["--phi 0.9 is out of range"]),
+                (["--steps", "100"], None, ["--steps 100 is out of range"]),
+                (["--out", os.path.join(folder, "table.md")], None, ["must name a .json file"]),
+                ([], others, ["--shearbench PATH", "SHEARBENCH "]),
+                (["--shearbench", shearbench], others, ["--shearbench-lammps PATH", "SHEARBENCH_LAMMPS_DRIVER"])):
+            result = subprocess.run([sys.executable, *MODULE, "--out", out] + arguments, capture_output=True,
+                                    text=True, env=env)
             assert result.returncode == 2, (arguments, result.returncode, result.stderr)
-            assert words in result.stderr, (arguments, result.stderr)
+            assert all(w in result.stderr for w in words), (arguments, words, result.stderr)
             assert not os.path.exists(os.path.join(folder, "out")), arguments
 
 
@@ -295,7 +303,7 @@ def main():
     check_independent_runs()
     check_tracking_runs()
     check_drift()
-    check_bad_input()
+    check_bad_input(sys.argv[1])
     print("lammps_observables: 6 checks passed")
 
 

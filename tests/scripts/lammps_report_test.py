@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/lammps_report.py on synthetic comparison JSON: each block names the suite's
+"""shearbench_reports.lammps_report on synthetic comparison JSON: each block names the suite's
 git revision, the CPU and the load average before and after its measurements, and
 every row gives the range of its repeats; JSON from before these were recorded says so."""
 
@@ -9,7 +9,7 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "lammps_report.py")
+MODULE = ["-m", "shearbench_reports.lammps_report"]  # PYTHONPATH=scripts (tests/CMakeLists.txt sets it)
 
 
 def comparison(machine, revision=None):
@@ -30,9 +30,9 @@ def report(data):
         source = os.path.join(folder, "lammps_comparison.json")
         with open(source, "w") as out:
             json.dump(data, out)
-        result = subprocess.run([sys.executable, SCRIPT, source, folder], capture_output=True, text=True)
+        result = subprocess.run([sys.executable, *MODULE, source, folder], capture_output=True, text=True)
         if result.returncode != 0:
-            raise AssertionError(f"lammps_report.py failed: {result.stderr}")
+            raise AssertionError(f"lammps_report failed: {result.stderr}")
         with open(os.path.join(folder, "lammps_comparison.md")) as f:
             return f.read()
 

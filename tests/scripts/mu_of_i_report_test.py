@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/mu_of_i_report.py on synthetic studies whose answer is known: points on
+"""shearbench_reports.mu_of_i_report on synthetic studies whose answer is known: points on
 mu = 0.1 + 1.2 I and phi = 0.64 - 0.4 I give mu_0 = 0.1 and phi_c = 0.64 in the
 linear form (and chi2/dof above 3 in the sqrt form); points above the I cut and a rate
 with fewer than three points below it are left out; bad input exits with status 2
@@ -11,7 +11,7 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "mu_of_i_report.py")
+MODULE = ["-m", "shearbench_reports.mu_of_i_report"]  # PYTHONPATH=scripts (tests/CMakeLists.txt sets it)
 FIELDS = ["point", "phi", "shear_rate_Tn", "inertial_number", "mu", "mu_se"]
 
 
@@ -28,7 +28,7 @@ def write_study(folder, rows):
 
 
 def run(*args):
-    return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, *MODULE, *args], capture_output=True, text=True)
 
 
 def main():

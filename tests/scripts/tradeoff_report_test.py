@@ -1,10 +1,13 @@
 #!/usr/bin/python3
-"""scripts/tradeoff_report.py on synthetic point summaries whose answer is known:
+"""shearbench_reports.tradeoff_report on synthetic point summaries whose answer is known:
 seeds are combined with the standard error of their scatter, a variant whose C2
 sits 10 combined standard errors off the reference is resolved (and not
 recommended) while a variant equal to the reference up to noise is not (and is
-the default the md gives, being the cheapest such), and a study without the
-reference variant is refused."""
+the default the md gives, being the cheapest such), a study without the
+reference variant is refused, and so is a run that names no shearbench (neither
+--shearbench nor SHEARBENCH: status 2, both named). The program, which gives
+each kernel's precision, comes from the environment variable SHEARBENCH
+(tests/CMakeLists.txt sets it, and PYTHONPATH=scripts)."""
 
 import csv
 import json
@@ -14,7 +17,7 @@ import subprocess
 import sys
 import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "tradeoff_report.py")
+MODULE = ["-m", "shearbench_reports.tradeoff_report"]
 
 # Four seeds' offsets: mean 0, sample variance 10/3, so the
 # standard error of the mean of (x + offset x spread) is sqrt(5/6) x spread.
@@ -38,8 +41,8 @@ def write_point(folder, dt, scheme, kernel, seed, c2):
         json.dump(summary, out)
 
 
-def run(folder):
-    return subprocess.run([sys.executable, SCRIPT, folder], capture_output=True, text=True)
+def run(folder, env=None):
+    return subprocess.run([sys.executable, *MODULE, folder], capture_output=True, text=True, env=env)
 
 
 def main():
@@ -81,7 +84,12 @@ def main():
                 os.remove(os.path.join(folder, name, "summary.json"))
         refused = run(folder)
         assert refused.returncode != 0 and "reference variant" in refused.stderr, refused.stderr
-    print("tradeoff_report.py: seeds combined, a 10-SE difference resolved, an equal variant not, no reference refused")
+
+        unnamed = run(folder, env={k: v for k, v in os.environ.items() if k != "SHEARBENCH"})
+        assert unnamed.returncode == 2, (unnamed.returncode, unnamed.stderr)
+        assert "--shearbench" in unnamed.stderr and "SHEARBENCH" in unnamed.stderr, unnamed.stderr
+    print("tradeoff_report: seeds combined, a 10-SE difference resolved, an equal variant not, no reference refused, "
+          "no program refused")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/transition_report.py on synthetic C2 series whose answer is known: a
+"""shearbench_reports.transition_report on synthetic C2 series whose answer is known: a
 step from 1 to 10 at strain 50 with Gaussian noise is found to leave the lower
 branch (the trailing one-strain running mean above 3 L) at strain 50 + 2/9 and
 to cross the midpoint 5.5 at strain 50.5, with both levels recovered; a series
@@ -11,13 +11,11 @@ table."""
 import csv
 import json
 import os
-import sys
 import tempfile
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
-import transition_report  # noqa: E402
+from shearbench_reports import transition_report  # PYTHONPATH=scripts (tests/CMakeLists.txt sets it)
 
 SAMPLE_STRAIN = 0.01
 END_STRAIN = 120.0

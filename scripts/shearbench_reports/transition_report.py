@@ -1,7 +1,6 @@
-#!/usr/bin/python3
 """The paper's Fig. 12 and the waiting time before the jump, from a rheology study.
 
-Usage: scripts/transition_report.py STUDY_DIR [OUT_DIR] [--phi 0.521]
+Usage: /usr/bin/python3 -m shearbench_reports.transition_report STUDY_DIR [OUT_DIR] [--phi 0.521]
 
 Reads every point folder of STUDY_DIR (`shearbench rheology
 suite/studies/transition.toml`) that has both summary.json and series.csv (the
@@ -49,6 +48,7 @@ The rule (stated in waiting_time.md too), on the per-sample C2 of one point:
                  to 8 reads "none" or "early": its L is then near the upper level
                  of the points beside it.
 """
+import argparse
 import json
 import math
 import os
@@ -58,8 +58,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_report import atomic_write  # noqa: E402
+from shearbench_reports.files import atomic_write
 
 LOWER_WINDOW = (2.0, 8.0)  # strain
 UPPER_FROM = 90.0  # strain
@@ -70,7 +69,7 @@ ONSET_FACTOR = 3.0  # the onset: the running mean above ONSET_FACTOR x L
 EARLY_RISE = 1.5  # the lower window's second half above this x its first: C2 already rising
 ROWS_PER_POINT = 300  # about this many rows per point in the Fig. 12 table
 PAPER_TIME_UNIT_TN = 200.0  # the paper's time unit, 200 t_N, with t_N = T_n
-PLOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot", "transition.gp")
+PLOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "plot", "transition.gp")
 
 
 def running_mean(strain, values, width):
@@ -209,7 +208,7 @@ def markdown(rows, used, phi):
     lines = [
         "# Waiting time before the jump to the upper branch",
         "",
-        "Made by `scripts/transition_report.py STUDY_DIR` from each point's series.csv. C2 = 2 a sigma_xz / (R gamma);",
+        "Made by `python3 -m shearbench_reports.transition_report STUDY_DIR` from each point's series.csv. C2 = 2 a sigma_xz / (R gamma);",
         "strain = gamma t; time in the paper's unit 200 T_n (t_N = T_n), i.e. strain / (200 gamma T_n).",
         "",
         f"Rule: lower level L = mean C2 over strain [{LOWER_WINDOW[0]:g}, {LOWER_WINDOW[1]:g}]; running mean over the "
@@ -247,21 +246,13 @@ def plot(out_dir):
 
 
 def main(argv):
-    args, phi = [], 0.521
-    k = 0
-    while k < len(argv):
-        if argv[k] == "--phi":
-            if k + 1 >= len(argv):
-                raise SystemExit("--phi needs a volume fraction, e.g. --phi 0.521")
-            phi = float(argv[k + 1])
-            k += 2
-        else:
-            args.append(argv[k])
-            k += 1
-    if not 1 <= len(args) <= 2:
-        raise SystemExit(__doc__.split("\n\n")[1])
-    study_dir = args[0]
-    out_dir = args[1] if len(args) == 2 else study_dir
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("study_dir", help="the transition study's output folder")
+    parser.add_argument("out_dir", nargs="?", help="where the new files go (default: the study folder)")
+    parser.add_argument("--phi", type=float, default=0.521, help="the volume fraction of the Fig. 12 series")
+    arguments = parser.parse_args(argv)
+    study_dir, phi = arguments.study_dir, arguments.phi
+    out_dir = arguments.out_dir or study_dir
     if not os.path.isdir(out_dir):
         raise SystemExit(f"{out_dir}: no such folder")
     points = read_points(study_dir)

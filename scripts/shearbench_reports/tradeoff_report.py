@@ -1,7 +1,8 @@
-#!/usr/bin/env python3
 """The speed/accuracy trade on the rheology study's own observables.
 
-Usage: scripts/tradeoff_report.py STUDY_DIR [REVISION]
+Usage: /usr/bin/python3 -m shearbench_reports.tradeoff_report [--shearbench SHEARBENCH] STUDY_DIR [REVISION]
+(Debian's python3, which sees python3-scipy; the program from --shearbench, else
+the environment variable SHEARBENCH, gives each kernel's precision)
 
 Reads every point's summary.json under STUDY_DIR (`shearbench rheology
 suite/studies/tradeoff.toml`: one dilute and one dense point, each with every
@@ -33,21 +34,17 @@ Cost: particle-steps per point (exact: N x steps, proportional to 1/dt for a
 fixed strain) and particle-steps/s from each summary's wall time (measured on
 a shared machine: indicative only).
 """
+import argparse
 import json
 import math
 import os
-import sys
 
 from scipy import stats
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from kernel_facts import kernel_facts  # noqa: E402
-from bench_report import atomic_write  # noqa: E402
+from shearbench_reports.files import atomic_write
+from shearbench_reports.kernel_facts import kernel_facts
+from shearbench_reports.programs import add_program_argument, resolve_program
 
-# The registry's facts (`shearbench kernels --json`) give each kernel's precision:
-# SHEARBENCH names the binary, by default the release build of this checkout.
-SHEARBENCH = os.environ.get("SHEARBENCH", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build",
-                                                       "release", "suite", "cli", "shearbench"))
 REFERENCE = {"dt": 0.01, "scheme": "exp-event", "precision": "double"}
 FAMILY_ERROR = 0.05  # the chance, over all comparisons together, of calling a difference resolved from noise alone
 QUANTITIES = (
@@ -214,7 +211,7 @@ def markdown(rows, effects, revision):
     threshold = FAMILY_ERROR / max(len(compared), 1)
     r0 = rows[0]
     md = ["# The speed/accuracy trade on the rheology observables", ""]
-    md.append("Made by `scripts/tradeoff_report.py` from `shearbench rheology suite/studies/tradeoff.toml`"
+    md.append("Made by `python3 -m shearbench_reports.tradeoff_report` from `shearbench rheology suite/studies/tradeoff.toml`"
               + (f" (shearbench {revision})" if revision else "") + ". "
               f"N = {r0['n']}, e = {r0['restitution']:g}, gamma T_n = {r0['shear_rate_Tn']:g}, strain "
               f"{r0['strain']:g} per run, {'/'.join(str(s) for s in seeds)} seeds per variant; the transient is cut "
@@ -380,8 +377,9 @@ def effects_csv(effects):
     return "\n".join(lines) + "\n"
 
 
-def main(study_dir, revision=""):
-    precision = {k["name"]: k["precision"] for k in kernel_facts(SHEARBENCH)}
+def main(study_dir, revision, shearbench):
+    # The registry's facts (`shearbench kernels --json`) give each kernel's precision.
+    precision = {k["name"]: k["precision"] for k in kernel_facts(shearbench)}
     rows = variant_rows(read_points(study_dir), precision)
     add_differences(rows)
     effects = main_effects(rows)
@@ -393,6 +391,10 @@ def main(study_dir, revision=""):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (2, 3):
-        sys.exit(__doc__)
-    main(*sys.argv[1:])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_program_argument(parser)
+    parser.add_argument("study_dir", help="the tradeoff study's output folder (one summary.json per point)")
+    parser.add_argument("revision", nargs="?", default="",
+                        help="the git revision of the shearbench that ran the points, stated in the md")
+    arguments = parser.parse_args()
+    main(arguments.study_dir, arguments.revision, resolve_program(parser, arguments))

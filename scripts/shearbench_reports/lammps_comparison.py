@@ -1,8 +1,11 @@
-#!/usr/bin/env python3
 """LAMMPS beside this suite's kernels on one exported scene: throughput rows.
 
-    python3 suite/lammps/lammps_comparison.py [--build build/release] [--n 10976]
+    python3 -m shearbench_reports.lammps_comparison --shearbench PATH --shearbench-lammps PATH [--n 10976]
         [--steps 2000] [--scale-n 1000188] [--out results/lammps_comparison.json]
+
+The two programs (suite/cli/shearbench and suite/lammps/shearbench-lammps of one
+build) come from the flags or, without them, from the environment variables
+SHEARBENCH and SHEARBENCH_LAMMPS_DRIVER.
 
 Exports the scene with `shearbench export-lammps`, runs it through shearbench-lammps
 with LAMMPS's gran/hooke and with gran/series on 1 and 2 MPI ranks, and runs the same
@@ -30,27 +33,10 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as info:
-            for line in info:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def git_revision(shearbench):
-    """The revision the suite was built from, as `shearbench --version` names it."""
-    version = subprocess.run([shearbench, "--version"], check=True, capture_output=True, text=True).stdout
-    for line in version.splitlines():
-        if line.startswith("git revision "):
-            return line.split()[-1]
-    return "unknown"
+from shearbench_reports.files import atomic_write
+from shearbench_reports.programs import SHEARBENCH, SHEARBENCH_LAMMPS, add_program_argument, resolve_program
+from shearbench_reports.provenance import cpu_model, git_revision, load_average, local_timestamp
 
 
 def mpi_environment():
@@ -166,7 +152,8 @@ def run_suite(shearbench, scene_args, kernel, threads):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--build", default="build/release", help="CMake build folder with the two programs")
+    add_program_argument(parser, SHEARBENCH)
+    add_program_argument(parser, SHEARBENCH_LAMMPS)
     parser.add_argument("--n", type=int, default=10976, help="particles (4 n^3 fills the fcc lattice)")
     parser.add_argument("--phi", type=float, default=0.6)
     parser.add_argument("--ratio", type=float, default=0.3, help="T_n/T_r")
@@ -180,13 +167,9 @@ def main():
     parser.add_argument("--scale-warmup", type=int, default=300)
     parser.add_argument("--scale-steps", type=int, default=200)
     args = parser.parse_args()
-    load_before = list(os.getloadavg())  # the machine's state when the measurements start
-
-    shearbench = os.path.join(args.build, "suite/cli/shearbench")
-    driver = os.path.join(args.build, "suite/lammps/shearbench-lammps")
-    for program in (shearbench, driver):
-        if not os.access(program, os.X_OK):
-            sys.exit(f"lammps_comparison: {program} is missing (build with LAMMPS installed: bash scripts/setup.sh)")
+    shearbench = resolve_program(parser, args, SHEARBENCH)
+    driver = resolve_program(parser, args, SHEARBENCH_LAMMPS)  # built where LAMMPS is installed: scripts/setup.sh
+    load_before = load_average()  # the machine's state when the measurements start
     scene_args = ["--n", str(args.n), "--phi", str(args.phi), "--ratio", str(args.ratio),
                   "--shear-rate", str(args.shear_rate), "--dt", str(args.dt), "--steps", str(args.steps),
                   "--skin", str(args.skin), "--packing-sweeps", "100", "--sample-every", "10"]
@@ -221,7 +204,7 @@ def main():
     if args.scale_n:
         print(f"lammps_comparison: {args.scale_n} particles on 2 ranks (minutes)", file=sys.stderr)
         scale = run_scale(shearbench, os.path.abspath(driver), args)
-        scale["measured_at"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        scale["measured_at"] = local_timestamp()
     elif os.path.exists(args.out):
         try:
             scale = json.load(open(args.out)).get("scale_run")
@@ -238,9 +221,9 @@ def main():
                   "dt_over_Tn": args.dt, "skin": args.skin, "steps": args.steps, "packing_sweeps": 100,
                   "start": "fresh packing, affine velocities, no contacts"},
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(),
-                    "load_avg_before": load_before, "load_avg_after": list(os.getloadavg())},
+                    "load_avg_before": load_before, "load_avg_after": load_average()},
         "git_revision": git_revision(shearbench),
-        "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "measured_at": local_timestamp(),
         "repeat": args.repeat,
         "units": "particle_steps_per_second = N * steps / wall_seconds of the stepping loop",
         "rows": rows,
@@ -248,11 +231,7 @@ def main():
     if scale:
         report["scale_run"] = scale
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    temporary = args.out + ".tmp"
-    with open(temporary, "w") as out:
-        json.dump(report, out, indent=2)
-        out.write("\n")
-    os.replace(temporary, args.out)
+    atomic_write(args.out, json.dumps(report, indent=2) + "\n")
     for row in rows:
         who = f"{row['engine']} {row['style']}"
         where = f"{row.get('ranks', row.get('threads'))} {'rank(s)' if 'ranks' in row else 'thread(s)'}"

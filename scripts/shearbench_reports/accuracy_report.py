@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """The speed-versus-accuracy trade of the contact schemes.
 
-Usage: scripts/accuracy_report.py results/ [SHEARBENCH]
+Usage: python3 -m shearbench_reports.accuracy_report results/ [--shearbench SHEARBENCH]
 
 Joins results/accuracy_by_step.csv and accuracy_step_orders.csv (`shearbench
 accuracy`: worst relative e error over T_n/T_r in [0, 0.5] and random touch
@@ -12,23 +11,24 @@ choice with its cost and whether it is on its kernel's Pareto front),
 results/accuracy.md (tables) and prints the cheapest choice per kernel for e
 errors of 1e-2, 1e-3 and 1e-4. Kernels are listed in the registry's display
 order and their precision is the registry's, both read from `SHEARBENCH kernels
---json` (default: build/release/suite/cli/shearbench of this checkout).
+--json` (the program from --shearbench, else the environment variable SHEARBENCH).
 
 Cost of a choice = time to advance one particle by one T_n = (seconds per
 particle-step) / (dt / T_n). The cost per step is measured at dt = T_n/50 and
 taken as independent of dt (the contact work per step does not depend on it;
 list rebuilds per step scale with dt, a few percent of a step here).
 """
+import argparse
 import csv
 import json
 import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_report import atomic_write, medians  # noqa: E402
-from bench_stats import DEFAULT_MAX_SPREAD, machine_lines, summaries  # noqa: E402
-from kernel_facts import kernel_facts  # noqa: E402
+from shearbench_reports.bench_stats import DEFAULT_MAX_SPREAD, machine_lines, medians, summaries
+from shearbench_reports.files import atomic_write
+from shearbench_reports.kernel_facts import kernel_facts
+from shearbench_reports.programs import add_program_argument, resolve_program
 
 TARGETS = (1e-2, 1e-3, 1e-4)
 PLAIN = "exp-touch"
@@ -101,7 +101,8 @@ def main(out_dir, shearbench):
     md = [
         "# Speed against accuracy of the contact schemes",
         "",
-        "Made by `scripts/accuracy_report.py results` from `accuracy_by_step.csv` (`shearbench accuracy --out "
+        "Made by `python3 -m shearbench_reports.accuracy_report results` from `accuracy_by_step.csv` "
+        "(`shearbench accuracy --out "
         "results`) and `scheme_costs.json` (`shearbench_bench --schemes`, git "
         f"{data['context'].get('git_revision')}, medians, N = 10976, phi = 0.6, 1 thread, dt = T_n/50). "
         "Error: the worst relative error of e over T_n/T_r in [0, 0.5] and 32 random touch phases. Cost: ns to "
@@ -211,8 +212,9 @@ def main(out_dir, shearbench):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (2, 3):
-        sys.exit(__doc__)
-    default = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "release", "suite", "cli",
-                           "shearbench")
-    main(sys.argv[1], sys.argv[2] if len(sys.argv) == 3 else default)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("out_dir", help="the folder with accuracy_by_step.csv, accuracy_step_orders.csv and "
+                                        "scheme_costs.json; the tables go there too")
+    add_program_argument(parser)
+    arguments = parser.parse_args()
+    main(arguments.out_dir, resolve_program(parser, arguments))

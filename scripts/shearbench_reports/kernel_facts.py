@@ -1,16 +1,17 @@
-#!/usr/bin/env python3
 """The registered kernels and their facts, from `shearbench kernels --json`.
 
-Usage: scripts/kernel_facts.py SHEARBENCH
+Usage: python3 -m shearbench_reports.kernel_facts --shearbench SHEARBENCH   (or SHEARBENCH in the environment)
 Prints the kernel names in display order, separated by spaces (for the gnuplot
 scripts' `kernels`). Imported: kernel_facts(shearbench) gives the list of
 kernels in display order, each a dict with name, description, max_threads,
 crosscheck_tolerance, precision, thread_invariant, precision_twin (or None),
 display_order and schemes.
 """
+import argparse
 import json
 import subprocess
-import sys
+
+from shearbench_reports.programs import add_program_argument, resolve_program
 
 
 def kernel_facts(shearbench):
@@ -19,6 +20,7 @@ def kernel_facts(shearbench):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    print(" ".join(k["name"] for k in kernel_facts(sys.argv[1])))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_program_argument(parser)
+    arguments = parser.parse_args()
+    print(" ".join(k["name"] for k in kernel_facts(resolve_program(parser, arguments))))

@@ -1,8 +1,7 @@
-#!/usr/bin/python3
 """The friction law mu(I) and the dilatancy law phi(I) of a volume-controlled study,
 extrapolated to I -> 0.
 
-    /usr/bin/python3 scripts/mu_of_i_report.py STUDY_DIR [OUT_DIR]
+    /usr/bin/python3 -m shearbench_reports.mu_of_i_report STUDY_DIR [OUT_DIR]
 
 Reads STUDY_DIR/points.csv (`shearbench rheology`: inertial_number, mu and their
 standard errors, phi, shear_rate_Tn) and writes OUT_DIR/mu_of_I.csv and
@@ -25,9 +24,10 @@ import csv
 import math
 import os
 import sys
-import tempfile
 
 import numpy as np
+
+from shearbench_reports.files import atomic_write
 
 FORMS = {"linear": lambda i: i, "sqrt": np.sqrt}
 
@@ -96,17 +96,9 @@ def fits(points, max_inertial):
     return rows
 
 
-def write_atomically(path, text):
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=".mu_of_I.", suffix=".tmp")
-    with os.fdopen(handle, "w") as out:
-        out.write(text)
-    os.replace(temporary, path)
-
-
 def markdown(rows, points, max_inertial):
     lines = ["# mu(I) and phi(I) extrapolated to I -> 0", "",
-             f"Made by `scripts/mu_of_i_report.py` from points.csv: least squares over the points with "
+             f"Made by `python3 -m shearbench_reports.mu_of_i_report` from points.csv: least squares over the points with "
              f"I < {max_inertial:g} at each shear rate, in I and in sqrt(I) (the module docstring gives "
              "the rule). mu = sign(gamma) sigma_xz / p; I = gamma d / sqrt(p / rho_p).", "",
              "| gamma T_n | form | points | I range | mu_0 | mu chi2/dof | phi_c |", "|---|---|---|---|---|---|---|"]
@@ -142,8 +134,8 @@ def main(argv):
     text = ",".join(columns) + "\n" + "".join(",".join(f"{r[c]:.10g}" if isinstance(r[c], float) else str(r[c])
                                                       for c in columns) + "\n" for r in rows)
     os.makedirs(out, exist_ok=True)
-    write_atomically(os.path.join(out, "mu_of_I.csv"), text)
-    write_atomically(os.path.join(out, "mu_of_I.md"), markdown(rows, points, max_inertial))
+    atomic_write(os.path.join(out, "mu_of_I.csv"), text)
+    atomic_write(os.path.join(out, "mu_of_I.md"), markdown(rows, points, max_inertial))
     return 0
 
 

@@ -1,14 +1,15 @@
-#!/usr/bin/python3
 """The table of scripts/bench_under_load.sh: from its folder of Google Benchmark
 JSON files (LOAD-SETTING-ROUND.json, LOAD alone or loaded), for every kernel,
 load and OpenMP setting, the 1-thread and 2-thread particle-steps/s and whether
-2 threads are slower (scripts/bench_compare.py's medians, ratio range and U
+2 threads are slower (bench_compare's medians, ratio range and U
 test: a = 1 thread, b = 2 threads); then each setting against the program's
 defaults, per kernel, load and thread count. The OpenMP settings each case ran
 with (the JSON context's "openmp") are listed, so a table never hides which
 environment it measured.
 
-Usage: bench_under_load_report.py FOLDER [--out FILE.md] [--alpha A] [--max-spread S]
+Usage: /usr/bin/python3 -m shearbench_reports.bench_under_load_report FOLDER [--out FILE.md] [--alpha A]
+                                                                        [--max-spread S]
+(Debian's python3: bench_compare's U test needs python3-scipy.)
 """
 
 import argparse
@@ -18,9 +19,9 @@ import os
 import re
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_compare import compare_rows, load_values, write_atomically  # noqa: E402
-from bench_stats import load_average  # noqa: E402
+from shearbench_reports.bench_compare import compare_rows, load_values
+from shearbench_reports.bench_stats import load_average
+from shearbench_reports.files import atomic_write
 
 COUNTER = "particle_steps_per_s"
 FILE_NAME = re.compile(r"^(alone|loaded)-(.+)-(\d+)\.json$")
@@ -64,7 +65,7 @@ def openmp_of(paths):
 
 def machine_lines(paths):
     """When the runs ran and how busy the machine was: the first start and the
-    last end (scripts/bench_stamp.py's `finished`), the CPU, and the 1-minute
+    last end (bench_stamp's `finished`), the CPU, and the 1-minute
     load average at each run's start (Google Benchmark's `load_avg`) and end
     (`load_avg_after`), as ranges over the runs."""
     contexts = []
@@ -141,7 +142,7 @@ def main():
     args = parser.parse_args()
     text = report(args.folder, args.alpha, args.max_spread)
     if args.out:
-        write_atomically(args.out, text)
+        atomic_write(args.out, text)
     sys.stdout.write(text)
 
 

@@ -1,16 +1,17 @@
-#!/usr/bin/env python3
 """The LAMMPS-versus-suite comparison as one table.
 
-Usage: scripts/lammps_report.py results/lammps_comparison.json [more.json ...] results/
-Each JSON (suite/lammps/lammps_comparison.py) holds rows measured in one
+Usage: python3 -m shearbench_reports.lammps_report results/lammps_comparison.json [more.json ...] results/
+Each JSON (shearbench_reports.lammps_comparison) holds rows measured in one
 invocation on one exported scene; the table lists them per scene with the ratio
 to LAMMPS gran/hooke on one rank of the same invocation, and the 10^6-particle
 2-rank run when present. Writes results/lammps_comparison.md.
 """
+import argparse
 import json
 import os
-import sys
-import tempfile
+
+from shearbench_reports.files import atomic_write
+from shearbench_reports.provenance import format_load
 
 
 def machine_line(data):
@@ -18,8 +19,7 @@ def machine_line(data):
     machine = data.get("machine", {})
 
     def load(key):
-        values = machine.get(key)
-        return ", ".join(f"{x:.2f}" for x in values) if values else "not recorded"
+        return format_load(machine.get(key))
 
     return (f"git {data.get('git_revision', 'not recorded')}; {machine.get('cpu', 'CPU not recorded')}, "
             f"{machine.get('cores', '?')} cores; load average (1, 5, 15 min) before {load('load_avg_before')}, "
@@ -28,7 +28,8 @@ def machine_line(data):
 
 def main(sources, out_dir):
     lines = ["# LAMMPS beside the suite's kernels", "",
-             "Each block was measured in one invocation of `suite/lammps/lammps_comparison.py` (the main job) on one "
+             "Each block was measured in one invocation of `python3 -m shearbench_reports.lammps_comparison` "
+             "(the main job) on one "
              "exported scene: particle-steps/s of the stepping loop, best of the repeats, and the ratio to LAMMPS "
              "gran/hooke on one rank of the same block. Ranks for LAMMPS (MPI), threads for the suite (OpenMP).", ""]
     scale = None
@@ -58,14 +59,13 @@ def main(sources, out_dir):
                   f"particle-steps/s) after {scale['warmup_steps']} steps of shear, "
                   f"{scale['lammps_memory_bytes_per_particle']:.0f} bytes per particle by LAMMPS's count, "
                   f"{scale['peak_resident_bytes_per_particle']:.0f} by peak resident memory.", ""]
-    handle, temporary = tempfile.mkstemp(dir=out_dir, prefix=".tmp-")
-    with os.fdopen(handle, "w") as out:
-        out.write("\n".join(lines))
-    os.replace(temporary, os.path.join(out_dir, "lammps_comparison.md"))
+    atomic_write(os.path.join(out_dir, "lammps_comparison.md"), "\n".join(lines))
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    main(sys.argv[1:-1], sys.argv[-1])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("sources", nargs="+", metavar="JSON", help="lammps_comparison output, one or more")
+    parser.add_argument("out_dir", help="the folder lammps_comparison.md goes to")
+    arguments = parser.parse_args()
+    main(arguments.sources, arguments.out_dir)

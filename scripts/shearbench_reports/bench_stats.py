@@ -1,15 +1,18 @@
-"""Statistics of Google Benchmark JSON shared by the benchmark scripts.
+"""Statistics of Google Benchmark JSON shared by the benchmark reports.
 
-scripts/bench_report.py (the main job's tables) and scripts/bench_compare.py
-(side-by-side comparisons) read repetitions, spreads, ratio ranges, overlaps
-and the machine state from here, so that both say the same thing about the
-same numbers. No third-party imports: the main job's python3 may lack scipy.
+bench_report (the main job's tables), bench_compare (side-by-side comparisons)
+and the reports built on them read repetitions, medians, spreads, ratio ranges,
+overlaps and the machine state from here, so that all say the same thing about
+the same numbers. No third-party imports: the main job's python3 may lack scipy.
+(The suite's time-series statistics, ported from C++, are suite_statistics.)
 """
 
 import statistics
 
+from shearbench_reports.provenance import format_load
+
 # Max/min - 1 above which a benchmark's repetitions spread too wide to rank it
-# against another (bench_compare.py's --max-spread default).
+# against another (bench_compare's --max-spread default).
 DEFAULT_MAX_SPREAD = 0.15
 
 
@@ -17,6 +20,21 @@ def base_name(row):
     """The benchmark's name without Google Benchmark's suffixes (/min_time:..., /real_time, _median)."""
     name = row.get("run_name", row["name"])
     return name.split("/min_time")[0].split("/real_time")[0]
+
+
+def medians(data):
+    """Benchmark name -> its median row (or its only row)."""
+    rows = {}
+    for b in data["benchmarks"]:
+        if b.get("error_occurred"):
+            continue
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        name = base_name(b)
+        if name in rows and b.get("aggregate_name") != "median":
+            continue
+        rows[name] = b
+    return rows
 
 
 def iteration_values(data, counter, source="benchmark JSON", key=base_name):
@@ -115,11 +133,10 @@ def machine_lines(context):
 
     The benchmark's own context gives the start date, the load average at the
     start, the CPU count and the git revision (kernel_bench.cpp adds it);
-    scripts/bench_stamp.py adds the end date, the load average at the end, the
-    CPU model and the online cores."""
+    bench_stamp adds the end date, the load average at the end, the CPU model
+    and the online cores."""
     def loads(key):
-        load = load_average(context, key)
-        return ", ".join(f"{x:.2f}" for x in load) if load else "not recorded"
+        return format_load(load_average(context, key))
 
     online = f" ({context['online_cores']} online)" if context.get("online_cores") is not None else ""
     lines = [

@@ -1,16 +1,16 @@
-#!/usr/bin/python3
 """Side-by-side comparison of Google Benchmark results with a significance test.
 
 Two uses:
 
-  bench_compare.py run --a OLD_BENCH --b NEW_BENCH --rounds 7 --out DIR [--filter REGEX] [-- BENCH_ARGS...]
+  python3 -m shearbench_reports.bench_compare run --a OLD_BENCH --b NEW_BENCH --rounds 7 --out DIR
+      [--filter REGEX] [-- BENCH_ARGS...]
       Runs the two benchmark executables alternately, one repetition of every
       selected benchmark per executable per round, in a random order within each
       round (so that a slow spell of a shared machine hits both sides alike), and
       writes DIR/a-ROUND.json, DIR/b-ROUND.json and the comparison DIR/compare.md.
 
-  bench_compare.py compare --a A.json [A2.json ...] --b B.json [...] [--counter NAME]
-  bench_compare.py compare --kernels K1 K2 FILE.json [...]
+  python3 -m shearbench_reports.bench_compare compare --a A.json [A2.json ...] --b B.json [...] [--counter NAME]
+  python3 -m shearbench_reports.bench_compare compare --kernels K1 K2 FILE.json [...]
       Compares the per-repetition values of one counter (default
       particle_steps_per_s, higher is better) of every benchmark present on both
       sides: two builds, or two kernels of the same run (names that differ only
@@ -23,7 +23,8 @@ uses). A difference counts only where p < alpha (default 0.05); with fewer than
 4 values a side, the test cannot reach that and the row says so. The load
 average before and after each run (from each JSON's context) is reported, and
 a side whose values spread by more than --max-spread (max/min - 1, default
-0.15) is flagged as too noisy to rank.
+0.15) is flagged as too noisy to rank. Needs scipy: Debian's /usr/bin/python3
+with python3-scipy (scripts/setup.sh).
 """
 
 import argparse
@@ -33,11 +34,10 @@ import random
 import statistics
 import subprocess
 import sys
-import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_stamp import main as stamp  # noqa: E402
-from bench_stats import DEFAULT_MAX_SPREAD, iteration_values, load_average, ratio_range, spread  # noqa: E402
+from shearbench_reports.bench_stamp import main as stamp
+from shearbench_reports.bench_stats import DEFAULT_MAX_SPREAD, iteration_values, load_average, ratio_range, spread
+from shearbench_reports.files import atomic_write
 
 try:
     from scipy.stats import mannwhitneyu
@@ -133,16 +133,8 @@ def command_compare(args):
         )
     text = "\n".join(header + [""] + lines) + "\n"
     if args.out:
-        write_atomically(args.out, text)
+        atomic_write(args.out, text)
     sys.stdout.write(text)
-
-
-def write_atomically(path, text):
-    folder = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=".bench_compare.")
-    with os.fdopen(handle, "w") as out:
-        out.write(text)
-    os.replace(temporary, path)
 
 
 def command_run(args):

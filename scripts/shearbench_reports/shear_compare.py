@@ -1,20 +1,19 @@
-#!/usr/bin/python3
 """Long runs of `shearbench shear` side by side: two builds, or two thread counts.
 
-Usage:
-  shear_compare.py --a SHEARBENCH_A --b SHEARBENCH_B --checkpoint FILE [--a-threads T] [--b-threads T]
-                   [--kernels K1,K2,...] [--rounds R] [--steps S] [--loaded] -- SCENE_ARGS...
+Usage (Debian's /usr/bin/python3, which has scipy for the U test):
+  python3 -m shearbench_reports.shear_compare --a SHEARBENCH_A --b SHEARBENCH_B --checkpoint FILE
+      [--a-threads T] [--b-threads T] [--kernels K1,K2,...] [--rounds R] [--steps S] [--loaded] -- SCENE_ARGS...
 
 Every round resumes a copy of FILE (a checkpoint of `shear` with SCENE_ARGS)
 once per kernel and side, in a random order within the round, to step S, and
 reads the summary's `invocation_particle_steps_per_second`: this invocation's
 own rate, from the checkpoint on (the part of a study a kernel runs). With
 --loaded, one shell busy loop runs beside each run (one other CPU-bound
-process). The benchmarks (`shearbench_bench`, `scripts/bench_compare.py`) time
+process). The benchmarks (`shearbench_bench`, shearbench_reports.bench_compare) time
 a few hundred steps of a fresh kernel; this times thousands, as a study runs
 them, with the kernel made once.
 
-Prints scripts/bench_compare.py's table for each kernel: the medians, the
+Prints bench_compare's table for each kernel: the medians, the
 ratio of medians B/A with its range over all pairs of values, the two-sided
 Mann-Whitney U test's p and the verdict (too noisy where a side spreads by
 more than 15 %). Exits 2 on bad input.
@@ -29,9 +28,8 @@ import subprocess
 import sys
 import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_compare import compare_rows  # noqa: E402
-from bench_stats import DEFAULT_MAX_SPREAD  # noqa: E402
+from shearbench_reports.bench_compare import compare_rows
+from shearbench_reports.bench_stats import DEFAULT_MAX_SPREAD
 
 ALPHA = 0.05
 

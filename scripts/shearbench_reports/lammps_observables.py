@@ -1,13 +1,16 @@
-#!/usr/bin/env python3
 """LAMMPS (gran/series, MPI ranks) against this suite (one kernel, OpenMP threads) on
 one large sheared box: the steady-state mean stresses, each with a blocking standard
 error, compared in combined standard errors.
 
-    python3 suite/lammps/lammps_observables.py [--build build/release] [--n 108000]
-        [--phi 0.5] [--ratio 0.3] [--shear-rate 0.1] [--dt 0.04] [--steps 5000]
+    python3 -m shearbench_reports.lammps_observables --shearbench PATH --shearbench-lammps PATH
+        [--n 108000] [--phi 0.5] [--ratio 0.3] [--shear-rate 0.1] [--dt 0.04] [--steps 5000]
         [--sample-every 10] [--seed 1] [--kernel simd] [--threads 2]
         [--ranks 2] [--keep DIR] [--out results/lammps_observables.json]
-    python3 suite/lammps/lammps_observables.py --from DIR [--out ...]   # analyse a kept DIR again
+    python3 -m shearbench_reports.lammps_observables --from DIR [--out ...]   # analyse a kept DIR again
+
+The two programs (suite/cli/shearbench and suite/lammps/shearbench-lammps of one
+build) come from the flags or, without them, from the environment variables
+SHEARBENCH and SHEARBENCH_LAMMPS_DRIVER; --from needs neither.
 
 The scene is exported once with `shearbench export-lammps` (scene.data: the packing
 of the suite's initial_shear_state for this seed, affine velocities, no contacts) and
@@ -24,7 +27,7 @@ section 7): the deck's stress file holds LAMMPS's momentum fluxes c_pvir (contac
 and c_pkin (streaming), compression positive, so sigma_c = -c_pvir, sigma_s = -c_pkin.
 
 Statistics are those of the suite (suite/analysis/statistics.cpp, reference/PHYSICS.md
-section 10), ported here line for line: the transient is cut by MSER-5 on each
+section 10), ported line for line in suite_statistics: the transient is cut by MSER-5 on each
 engine's total sigma_xz (the rule of `shearbench rheology`); both engines are then
 averaged over the same samples, from the later of the two cuts to the end; every
 mean has the blocking standard error at the Lee-Kent-Towler block length (where no
@@ -53,104 +56,21 @@ import sys
 import tempfile
 import time
 
-from lammps_comparison import git_revision, mpi_environment, mpirun_prefix  # shared with the throughput rows
+from shearbench_reports.files import atomic_write
+from shearbench_reports.lammps_comparison import mpi_environment, mpirun_prefix  # shared with the throughput rows
+from shearbench_reports.programs import SHEARBENCH, SHEARBENCH_LAMMPS, add_program_argument, resolve_program
+from shearbench_reports.provenance import format_load, git_revision, load_average, local_timestamp
+from shearbench_reports.suite_statistics import (MSER_BATCH, _mean, _unbiased_variance, estimate_mean,
+                                                 steady_state_start)
 
 PHI_MAX = 0.7404804896930610  # fcc close packing pi / sqrt(18), the suite's bound
 COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")  # the column order of both engines' files
 AGREE_Z = 2.0
-MSER_BATCH = 5
 
 
 def fail(message):
     print(f"lammps_observables: {message}", file=sys.stderr)
     sys.exit(2)
-
-
-# ---- Statistics: suite/analysis/statistics.cpp, line for line -------------------
-
-def _check_samples(series, minimum, what):
-    if len(series) < minimum:
-        raise ValueError(f"{what} needs at least {minimum} samples; the series has {len(series)}")
-    for k, v in enumerate(series):
-        if not math.isfinite(v):
-            raise ValueError(f"{what}: sample {k} of the series is {v}")
-
-
-def _mean(values):
-    return sum(values) / len(values)
-
-
-def _unbiased_variance(values, mean):
-    return sum((v - mean) * (v - mean) for v in values) / (len(values) - 1)
-
-
-def integrated_autocorrelation_time(series, window_factor=5.0):
-    """tau = 1/2 + sum_{t=1}^{M} rho(t), Sokal's window: the smallest M >= window_factor tau(M)."""
-    _check_samples(series, 2, "the autocorrelation time")
-    n = len(series)
-    mean = _mean(series)
-    d = [v - mean for v in series]
-    c0 = sum(x * x for x in d) / n
-    if c0 == 0.0:
-        return 0.5
-    tau = 0.5
-    for lag in range(1, n):
-        tau += sum(d[k] * d[k + lag] for k in range(n - lag)) / n / c0
-        if lag >= window_factor * tau:
-            break
-    return tau
-
-
-def estimate_mean(series):
-    """Mean, blocking scan (1, 2, 4, ... while >= 4 blocks), the smallest block length B
-    with B^3 > 2 n (SE(B)/SE(1))^4, and the autocorrelation time."""
-    _check_samples(series, 8, "a mean with a standard error")
-    n = len(series)
-    e = {"samples": n, "mean": _mean(series)}
-    e["variance"] = _unbiased_variance(series, e["mean"])
-    levels, blocks, length = [], list(series), 1
-    while len(blocks) >= 4:
-        m = _mean(blocks)
-        levels.append((length, len(blocks), math.sqrt(_unbiased_variance(blocks, m) / len(blocks))))
-        blocks = [0.5 * (blocks[2 * k] + blocks[2 * k + 1]) for k in range(len(blocks) // 2)]
-        length *= 2
-    first = levels[0][2]
-    converged, block_length, standard_error, largest = False, 0, 0.0, 0.0
-    for b, _, se in levels:
-        largest = max(largest, se)
-        if converged or first == 0.0:
-            continue
-        ratio = se / first
-        if b * b * b > 2.0 * n * ratio ** 4:
-            converged, block_length, standard_error = True, b, se
-    if first == 0.0:
-        converged, block_length = True, 1
-    elif not converged:
-        standard_error = largest
-    e.update(standard_error=standard_error, block_length=block_length, converged=converged,
-             autocorrelation_time=integrated_autocorrelation_time(series))
-    return e
-
-
-def steady_state_start(series, batch=MSER_BATCH):
-    """MSER: the truncation (a multiple of batch, at most half the batches) minimising
-    sum (y - mean)^2 / (n - d)^2 over the remaining batch means y."""
-    if batch == 0:
-        raise ValueError("the MSER batch length is 0; it must be at least 1")
-    _check_samples(series, 4 * batch, "the steady-state cut (MSER)")
-    batches = len(series) // batch
-    means = [_mean(series[b * batch:(b + 1) * batch]) for b in range(batches)]
-    total, squares = [0.0] * (batches + 1), [0.0] * (batches + 1)
-    for b in range(batches - 1, -1, -1):
-        total[b] = total[b + 1] + means[b]
-        squares[b] = squares[b + 1] + means[b] * means[b]
-    best, best_value = 0, math.inf
-    for d in range(batches // 2 + 1):
-        kept = batches - d
-        value = max(0.0, squares[d] - total[d] * total[d] / kept) / (kept * kept)
-        if value < best_value:
-            best, best_value = d, value
-    return best * batch
 
 
 # ---- The two engines' samples ---------------------------------------------
@@ -420,7 +340,7 @@ def run_both(args, shearbench, driver, folder):
                               capture_output=True, text=True)
     if exported.returncode != 0:
         fail(f"export-lammps refused the scene: {exported.stderr.strip()}")
-    load_before = list(os.getloadavg())
+    load_before = load_average()
     layout = {1: ["1", "1", "1"], 2: ["2", "1", "1"]}.get(args.ranks, ["*", "*", "*"])
     lammps_command = mpirun_prefix(args.ranks) + [
         os.path.abspath(driver), "-in", "scene.in", "-log", "log.txt", "-screen", "none",
@@ -447,8 +367,8 @@ def run_both(args, shearbench, driver, folder):
                   "stepping_wall_seconds": summary.get("wall_seconds"),
                   "particle_steps_per_second": summary.get("particle_steps_per_second"),
                   "mean_contacts_per_particle": summary.get("mean_contacts_per_particle")},
-        "load_avg_before": load_before, "load_avg_after": list(os.getloadavg()),
-        "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "load_avg_before": load_before, "load_avg_after": load_average(),
+        "measured_at": local_timestamp(),
     }
 
 
@@ -468,10 +388,7 @@ def scene_of(args):
 
 def write_atomically(path, text):
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    temporary = f"{path}.tmp"
-    with open(temporary, "w") as out:
-        out.write(text)
-    os.replace(temporary, path)
+    atomic_write(path, text)
 
 
 def number(value, se=None):
@@ -487,7 +404,8 @@ def markdown(report):
     lines = [
         "# LAMMPS against the suite: steady-state observables of one large box",
         "",
-        f"Made by `suite/lammps/lammps_observables.py` (git {report['git_revision']}, {run['measured_at']}). "
+        f"Made by `python3 -m shearbench_reports.lammps_observables` (git {report['git_revision']}, "
+        f"{run['measured_at']}). "
         f"Scene: N = {s['n']}, phi = {s['phi']}, series model, T_n/T_r = {s['ratio_Tn_over_Tr']}, "
         f"gamma T_n = {s['shear_rate_gamma_Tn']}, dt = {s['dt_over_Tn']} T_n, {s['steps']} steps "
         f"(strain {s['strain']:.4g}), stress sampled every {s['sample_every']} steps, skin {s['skin']} a, "
@@ -498,8 +416,8 @@ def markdown(report):
         f"- Suite: `shearbench shear --kernel {run['suite']['kernel']} --threads {run['suite']['threads']}`: "
         f"{run['suite']['process_wall_seconds']:.0f} s wall, of which stepping "
         f"{run['suite']['stepping_wall_seconds']:.0f} s.",
-        f"- Load average (1, 5, 15 min) before {', '.join(f'{x:.2f}' for x in run['load_avg_before'])}, after "
-        f"{', '.join(f'{x:.2f}' for x in run['load_avg_after'])} (2 cores, shared).",
+        f"- Load average (1, 5, 15 min) before {format_load(run['load_avg_before'])}, after "
+        f"{format_load(run['load_avg_after'])} (2 cores, shared).",
         f"- Steady window: {w['rule']}. MSER cut at step {w['mser_cut_step']['lammps']} (LAMMPS) and "
         f"{w['mser_cut_step']['suite']} (suite); averaged over steps {w['from_step']} to {w['to_step']} "
         f"(strain {w['from_strain']:.4g} to {w['to_strain']:.4g}), {w['samples']} samples a side.",
@@ -607,7 +525,8 @@ def analyse(folder, out):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--build", default="build/release", help="CMake build folder with the two programs")
+    add_program_argument(parser, SHEARBENCH)
+    add_program_argument(parser, SHEARBENCH_LAMMPS)
     parser.add_argument("--n", type=int, default=108000, help="particles, >= 2 (4 n^3 fills the fcc lattice)")
     parser.add_argument("--phi", type=float, default=0.5, help="volume fraction, in (0, 0.74048]")
     parser.add_argument("--ratio", type=float, default=0.3, help="T_n/T_r, > 0 (the series model's dashpot)")
@@ -656,12 +575,8 @@ def main():
     for ok, message in checks:
         if not ok:
             fail(message)
-    shearbench = os.path.join(args.build, "suite/cli/shearbench")
-    driver = os.path.join(args.build, "suite/lammps/shearbench-lammps")
-    for program in (shearbench, driver):
-        if not os.access(program, os.X_OK):
-            fail(f"{program} is missing (build the targets shearbench and shearbench-lammps; LAMMPS: "
-                 "bash scripts/setup.sh)")
+    shearbench = resolve_program(parser, args, SHEARBENCH)
+    driver = resolve_program(parser, args, SHEARBENCH_LAMMPS)  # built where LAMMPS is installed: scripts/setup.sh
     kernels = subprocess.run([shearbench, "kernels"], check=True, capture_output=True, text=True).stdout
     if args.kernel not in [line.split()[0] for line in kernels.splitlines() if line.split()]:
         fail(f"--kernel {args.kernel!r} is not a registered kernel (`shearbench kernels`)")

@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Tables and plot data from Google Benchmark JSON of shearbench_bench.
 
-Usage: scripts/bench_report.py results/benchmarks.json results/
-       scripts/bench_report.py --features results/feature_costs.json results/
+Usage: python3 -m shearbench_reports.bench_report results/benchmarks.json results/
+       python3 -m shearbench_reports.bench_report --features results/feature_costs.json results/
 The first writes results/benchmarks.md (table), results/benchmarks.csv (for
 scripts/plot/benchmarks.gp and `shearbench plan`) and results/benchmarks_bound.csv
 (the fastest force-only evaluation at each N, phi on one thread: the plot's
@@ -11,44 +10,20 @@ bound); the second results/feature_costs.md.
 Every rate is the min, median and max of the repetitions (the JSON must keep
 them: no --benchmark_report_aggregates_only; with aggregates only, the medians
 are shown without ranges or ranks). Each table's header names the run's dates,
-git revision, CPU and load average before and after (scripts/bench_stamp.py adds
-the end of the run to the JSON). A rate whose repetitions spread by more than
+git revision, CPU and load average before and after (shearbench_reports.bench_stamp
+adds the end of the run to the JSON). A rate whose repetitions spread by more than
 15 % (max/min - 1) is marked too wide to rank, and two kernels whose ranges
 overlap are not ranked against each other. Speedups, efficiencies and feature
 costs are ratios of medians measured in the same run, with the range of the
 ratios over all pairs of repetitions.
 """
+import argparse
 import json
 import os
-import sys
-import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_stats import (DEFAULT_MAX_SPREAD, machine_lines, overlaps, random_interleaving,  # noqa: E402
-                         ratio_range, summaries)
-
-
-def atomic_write(path, text):
-    directory = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".tmp-")
-    with os.fdopen(handle, "w") as out:
-        out.write(text)
-    os.replace(temporary, path)
-
-
-def medians(data):
-    """Benchmark name -> its median row (or its only row)."""
-    rows = {}
-    for b in data["benchmarks"]:
-        if b.get("error_occurred"):
-            continue
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
-            continue
-        name = b.get("run_name", b["name"]).split("/min_time")[0].split("/real_time")[0]
-        if name in rows and b.get("aggregate_name") != "median":
-            continue
-        rows[name] = b
-    return rows
+from shearbench_reports.bench_stats import (DEFAULT_MAX_SPREAD, machine_lines, overlaps, random_interleaving,
+                                            ratio_range, summaries)
+from shearbench_reports.files import atomic_write
 
 
 def fmt_rate(value):
@@ -237,9 +212,10 @@ def main(source, out_dir, max_spread=DEFAULT_MAX_SPREAD):
     print("\n".join(lines))
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "--features":
-        features(sys.argv[2], sys.argv[3])
-    elif len(sys.argv) == 3:
-        main(sys.argv[1], sys.argv[2])
-    else:
-        sys.exit(__doc__)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--features", action="store_true",
+                        help="SOURCE is `shearbench_bench --features` output: write OUT_DIR/feature_costs.md")
+    parser.add_argument("source", help="Google Benchmark JSON of shearbench_bench (repetitions kept)")
+    parser.add_argument("out_dir", help="the folder the tables go to")
+    arguments = parser.parse_args()
+    (features if arguments.features else main)(arguments.source, arguments.out_dir)

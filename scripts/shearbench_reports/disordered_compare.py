@@ -1,24 +1,27 @@
 """The random start against the fcc start, point by point.
 
-Reads OUT/POINT/summary.json of results/rheology/paper (fcc start) and
-results/rheology/paper-disordered (random start) for every point of the second
-and writes compare.csv beside this script: C2, the pressure p and the shear
-stress sigma_xz (m/(a T_n^2), p compression positive) with their standard
-errors, their differences in units of the combined standard error, the
-steady-state window, the band onset and the order at the start and the end.
-The standard error of p is sqrt(se_xx^2 + se_yy^2 + se_zz^2)/3 (the three
-components' correlations ignored). Run from the repository root:
-    python3 results/rheology/paper-disordered/compare.py
+Usage: python3 -m shearbench_reports.disordered_compare FCC_STUDY RANDOM_STUDY
+e.g.   python3 -m shearbench_reports.disordered_compare results/rheology/paper results/rheology/paper-disordered
+
+Reads POINT/summary.json (and POINT/series.csv) of FCC_STUDY (fcc start) and
+RANDOM_STUDY (random start) for every point of the second and writes into
+RANDOM_STUDY compare.csv: C2, the pressure p and the shear stress sigma_xz
+(m/(a T_n^2), p compression positive) with their standard errors, their
+differences in units of the combined standard error, the steady-state window,
+the band onset and the order at the start and the end; and c2_by_strain.csv:
+C2 / (gamma T_n) per strain window of 2, both starts. The standard error of p
+is sqrt(se_xx^2 + se_yy^2 + se_zz^2)/3 (the three components' correlations
+ignored). Prints the Markdown table of results/rheology/paper-disordered/README.md.
 """
 
+import argparse
 import csv
 import json
 import math
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-FCC = os.path.join(HERE, "..", "paper")
+from shearbench_reports.files import atomic_open
 
 
 def load(folder, point):
@@ -65,13 +68,14 @@ def z(a, a_se, b, b_se):
     return (b - a) / math.sqrt(a_se ** 2 + b_se ** 2)
 
 
-def main():
-    points = sorted(d for d in os.listdir(HERE) if os.path.isfile(os.path.join(HERE, d, "summary.json")))
+def main(fcc_study, random_study):
+    points = sorted(d for d in os.listdir(random_study)
+                    if os.path.isfile(os.path.join(random_study, d, "summary.json")))
     rows = []
     for point in points:
-        rnd, fcc = load(HERE, point), load(FCC, point)
+        rnd, fcc = load(random_study, point), load(fcc_study, point)
         if fcc is None:
-            print(f"{point}: no fcc-start point in {FCC}", file=sys.stderr)
+            print(f"{point}: no fcc-start point in {fcc_study}", file=sys.stderr)
             continue
         a, b = measures(fcc), measures(rnd)
         row = {"point": point}
@@ -85,14 +89,14 @@ def main():
     if not rows:
         sys.exit("no point of the random start is done")
     # When the jump to the upper branch comes: C2 per strain window, both starts.
-    with open(os.path.join(HERE, "c2_by_strain.csv"), "w", newline="") as f:
+    with atomic_open(os.path.join(random_study, "c2_by_strain.csv")) as f:
         writer = csv.writer(f)
         writer.writerow(["point", "start", "shear_rate_times_Tn"] + [f"C2_over_gamma_strain_{2 * k}_{2 * k + 2}" for k in range(10)])
         for r in rows:
             g = r["shear_rate_times_Tn_fcc"]
-            for start, folder in (("fcc", FCC), ("random", HERE)):
+            for start, folder in (("fcc", fcc_study), ("random", random_study)):
                 writer.writerow([r["point"], start, g] + [f"{v:.4g}" for v in c2_by_strain(folder, r["point"], g)])
-    with open(os.path.join(HERE, "compare.csv"), "w", newline="") as f:
+    with atomic_open(os.path.join(random_study, "compare.csv")) as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         writer.writeheader()
         for row in rows:
@@ -116,4 +120,9 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("fcc_study", help="the study folder of the fcc start (results/rheology/paper)")
+    parser.add_argument("random_study", help="the study folder of the random start, where the tables go "
+                                             "(results/rheology/paper-disordered)")
+    arguments = parser.parse_args()
+    main(arguments.fcc_study, arguments.random_study)

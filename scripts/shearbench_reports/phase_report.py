@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Where a full step's time goes, per kernel, size and thread count.
 
-Usage: scripts/phase_report.py PHASES.json OUT_DIR
+Usage: python3 -m shearbench_reports.phase_report PHASES.json OUT_DIR
 
 Reads the `phases/KERNEL/N=.../phi=.../threads=...` benchmarks of
 `shearbench_bench --phases` (full steps with the kernels' phase timers on, a
@@ -15,14 +14,13 @@ multi-thread kernel's steps that its adaptive team ran on one thread
 (counter serial_step_share; its phases are then one thread's). Medians over the
 repetitions.
 """
+import argparse
 import json
 import os
 import statistics
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_report import atomic_write  # noqa: E402
-from bench_stats import iteration_values, machine_lines  # noqa: E402
+from shearbench_reports.bench_stats import iteration_values, machine_lines
+from shearbench_reports.files import atomic_write
 
 PHASES = ("rebuild", "pair_loop", "net_forces", "integration", "sampling", "barrier")
 
@@ -81,6 +79,8 @@ def main(source, out_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("source", help="Google Benchmark JSON of `shearbench_bench --phases`")
+    parser.add_argument("out_dir", help="the folder phases.md and phases.csv go to")
+    arguments = parser.parse_args()
+    main(arguments.source, arguments.out_dir)

@@ -1,41 +1,21 @@
-#!/usr/bin/env python3
 """Adds the machine state at the end of a benchmark run to its Google Benchmark JSON.
 
-Usage: scripts/bench_stamp.py FILE.json   (run right after shearbench_bench wrote it)
+Usage: python3 -m shearbench_reports.bench_stamp FILE.json   (run right after shearbench_bench wrote it)
 
 Google Benchmark records the load average only when a run starts (context
 `load_avg`), and a benchmark cannot add context after it has run, so the main
 job calls this at once after each run. It adds to the context `finished` (UTC,
 ISO 8601), `load_avg_after` (/proc/loadavg: 1, 5 and 15 minutes), `cpu_model`
 (/proc/cpuinfo's first `model name`) and `online_cores` (os.cpu_count()), and
-rewrites the file atomically. scripts/bench_report.py prints them in each table's header.
+rewrites the file atomically. shearbench_reports.bench_report prints them in each table's header.
 """
-import datetime
+import argparse
 import json
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_report import atomic_write  # noqa: E402
-
-
-def cpu_model(cpuinfo="/proc/cpuinfo"):
-    try:
-        with open(cpuinfo) as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
-
-
-def load_average(loadavg="/proc/loadavg"):
-    try:
-        with open(loadavg) as f:
-            return [float(x) for x in f.read().split()[:3]]
-    except (OSError, ValueError):
-        return None
+from shearbench_reports.files import atomic_write
+from shearbench_reports.provenance import cpu_model, load_average, utc_timestamp
 
 
 def main(path):
@@ -49,7 +29,7 @@ def main(path):
         print(f"bench_stamp.py: {path} has no 'context' object: not Google Benchmark JSON", file=sys.stderr)
         sys.exit(2)
     context = data["context"]
-    context["finished"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    context["finished"] = utc_timestamp()
     context["load_avg_after"] = load_average()
     context["cpu_model"] = cpu_model()
     context["online_cores"] = os.cpu_count()
@@ -57,6 +37,6 @@ def main(path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    main(sys.argv[1])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("file", help="the Google Benchmark JSON file to stamp (rewritten in place)")
+    main(parser.parse_args().file)

@@ -1,20 +1,22 @@
-#!/usr/bin/env python3
 """The planner's choice for every shipped scene, beside every measured alternative.
 
-Usage: scripts/plan_report.py build/release/suite/cli/shearbench suite/scenes results/
+Usage: python3 -m shearbench_reports.plan_report [--shearbench SHEARBENCH] suite/scenes results/
+(the program from --shearbench, else the environment variable SHEARBENCH)
 Reads results/benchmarks.csv (the planner's data), runs `shearbench plan --json`
 on each scene and writes results/scene_plans.md: the chosen kernel, thread count
 and precision, and the measured particle-steps/s of every kernel and thread count
 at the benchmark point the planner used, so the choice can be checked to be the
 fastest of those valid at the scene's precision (the plan's kernel.chosen_among).
 """
+import argparse
 import csv
 import glob
 import json
 import os
 import subprocess
-import sys
-import tempfile
+
+from shearbench_reports.files import atomic_write
+from shearbench_reports.programs import add_program_argument, resolve_program
 
 
 def main(shearbench, scenes, out_dir):
@@ -24,7 +26,8 @@ def main(shearbench, scenes, out_dir):
     lines = [
         "# The planner's choices on the shipped scenes",
         "",
-        f"Made by `scripts/plan_report.py` from `{table}` (the main job's benchmarks). For each scene: the kernel and "
+        f"Made by `python3 -m shearbench_reports.plan_report` from `{table}` (the main job's benchmarks). "
+        "For each scene: the kernel and "
         "thread count `shearbench plan` chooses, the precision asked for (the scene's `run.precision`) and chosen, "
         "and the measured rate of every alternative at the benchmark point it used (nearest N and phi). \"Chosen is "
         "fastest\" compares it with the alternatives valid at that precision (with `auto`, float counts only when "
@@ -62,14 +65,14 @@ def main(shearbench, scenes, out_dir):
         precision = f"{plan['precision']['requested']}: {plan['precision']['name']}"
         lines.append(f"| {plan['scene']} | {n or 2} | {phi or '-'} | {chosen[0]} on {chosen[1]} | {precision} | "
                      f"{'' if seconds is None else f'{seconds:.2e}'} | {listing} | {'yes' if best == chosen else 'NO'} |")
-    handle, temporary = tempfile.mkstemp(dir=out_dir, prefix=".tmp-")
-    with os.fdopen(handle, "w") as out:
-        out.write("\n".join(lines) + "\n")
-    os.replace(temporary, os.path.join(out_dir, "scene_plans.md"))
+    atomic_write(os.path.join(out_dir, "scene_plans.md"), "\n".join(lines) + "\n")
     print("\n".join(lines[4:]))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        sys.exit(__doc__)
-    main(*sys.argv[1:])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_program_argument(parser)
+    parser.add_argument("scenes", help="the folder of scene files (*.toml)")
+    parser.add_argument("out_dir", help="the folder with benchmarks.csv; scene_plans.md goes there")
+    arguments = parser.parse_args()
+    main(resolve_program(parser, arguments), arguments.scenes, arguments.out_dir)
