@@ -168,12 +168,15 @@ add_test(NAME Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
 set_tests_properties(Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics PROPERTIES TIMEOUT 300)
 add_test(NAME Scripts.AtomicWriteLeavesAReadableFileAndNoTemporary
          COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/atomic_write_test.py)
+add_test(NAME Scripts.RunSeriesReadsBothFormatsUnderOneSetOfNames
+         COMMAND ${SHEARBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_series_test.py)
 set_tests_properties(Scripts.BenchCompareFindsAKnownGapAndFlagsNoise Scripts.BenchReportRangesRanksAndMachineState
                      Scripts.LammpsReportNamesRevisionLoadAndRepeatRange Scripts.TradeoffReportResolvesAKnownDifference
                      Scripts.BenchUnderLoadReportFindsTheSlowerSide Scripts.TransitionReportFindsAKnownJump
                      Scripts.MuOfIReportRecoversAKnownFrictionLaw
                      Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics
                      Scripts.AtomicWriteLeavesAReadableFileAndNoTemporary
+                     Scripts.RunSeriesReadsBothFormatsUnderOneSetOfNames
                      PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;SHEARBENCH=$<TARGET_FILE:shearbench>")
 
 add_subdirectory(floors)

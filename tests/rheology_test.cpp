@@ -176,11 +176,19 @@ std::string file_text(const std::filesystem::path& path) {
 }
 
 // The summary without the cost block, which holds wall times.
+// A point's summary without what a resumed run cannot share with a straight
+// one: its cost, and of the run's own summary the timings, the invocation's
+// counts and what is unknown after a resume (the packing's acceptance).
 std::string analysis_text(const std::filesystem::path& folder) {
-  std::string text = file_text(folder / "summary.json");
-  const std::size_t cost = text.find("\"cost\"");
-  const std::size_t end = text.find('}', cost);
-  return text.erase(cost, end - cost);
+  nlohmann::json summary = nlohmann::json::parse(file_text(folder / "summary.json"));
+  summary.erase("cost");
+  const nlohmann::json run = summary.at("run");
+  summary.erase("run");
+  for (const char* kept : {"parameters", "stress", "effective_viscosity_C2", "mean_contacts_per_particle",
+                           "averaged_samples", "velocity_profile", "segments"}) {
+    summary["run"][kept] = run.at(kept);
+  }
+  return summary.dump(2);
 }
 
 TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
@@ -206,7 +214,7 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
   const PointRunInfo second = run_rheology_point(point, base / "parts");
   ASSERT_TRUE(second.finished);
   EXPECT_EQ(first.steps_taken + second.steps_taken, point.scene->steps);
-  for (const char* name : {"series.csv", "profiles.csv", "order.csv"}) {
+  for (const char* name : {"stress_series.csv", "velocity_profile.csv", "profiles.csv", "order.csv"}) {
     EXPECT_EQ(file_text(base / "whole" / name), file_text(base / "parts" / name)) << name;
   }
   EXPECT_EQ(analysis_text(base / "whole"), analysis_text(base / "parts"));

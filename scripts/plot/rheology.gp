@@ -114,7 +114,12 @@ do for [ei = 1:words(restitutions)] {
 
 # Fig. 12: the time series of C2 of one point.
 if (exists("point")) {
-  series = sprintf("%s/%s/series.csv", dir, point)
+  # The point's stress series: stress_series.csv (format 2), or the series.csv
+  # of a point written before it (format 1); both have strain and C2.
+  series = sprintf("%s/%s/stress_series.csv", dir, point)
+  if (system(sprintf("test -f '%s' && echo 1 || echo 0", series)) eq "0") {
+    series = sprintf("%s/%s/series.csv", dir, point)
+  }
   out = png(sprintf("C2_series_%s", point))
   set output out.".tmp"
   set title sprintf("C_2 = 2 a {/Symbol s}_{xz} / (R {/Symbol g}) against strain, %s", point)

@@ -21,6 +21,7 @@ import math
 import os
 import sys
 
+from shearbench_reports import run_series
 from shearbench_reports.files import atomic_open
 
 
@@ -54,9 +55,9 @@ def measures(s):
 
 
 def c2_by_strain(folder, point, shear_rate, width=2.0, strain=20.0):
-    """Mean C2 / (gamma T_n) over consecutive strain windows of `width` (series.csv)."""
-    with open(os.path.join(folder, point, "series.csv")) as f:
-        rows = [(float(r["strain"]), float(r["C2"])) for r in csv.DictReader(f)]
+    """Mean C2 / (gamma T_n) over consecutive strain windows of `width` (the point's stress series)."""
+    series = run_series.read_series(os.path.join(folder, point))
+    rows = list(zip(series["strain"], series["C2"]))
     means = []
     for k in range(int(round(strain / width))):
         values = [c for e, c in rows if k * width <= e < (k + 1) * width]

@@ -9,7 +9,7 @@ and the integrated autocorrelation time with Sokal's window
 engines' stress series. The port is checked against the C++ by
 tests/scripts/lammps_observables_test.py (the ctest
 Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics): on a small
-rheology point's series.csv it must give that point's summary.json. A change to
+rheology point's stress series it must give that point's summary.json. A change to
 statistics.cpp must be made here too, or the test fails.
 """
 

@@ -58,6 +58,7 @@ import sys
 import numpy as np
 import pandas as pd
 
+from shearbench_reports import run_series
 from shearbench_reports.files import atomic_write
 
 LOWER_WINDOW = (2.0, 8.0)  # strain
@@ -121,20 +122,20 @@ def detect_jump(strain, c2):
 
 
 def read_points(study_dir):
-    """Every point folder with summary.json and series.csv: (id, parameters, series) sorted by phi, rate, seed."""
+    """Every point folder with summary.json and a stress series: (id, parameters, series) sorted by phi, rate, seed."""
     points = []
     for name in sorted(os.listdir(study_dir)):
         folder = os.path.join(study_dir, name)
-        summary_path, series_path = os.path.join(folder, "summary.json"), os.path.join(folder, "series.csv")
-        if not (os.path.isfile(summary_path) and os.path.isfile(series_path)):
+        summary_path, series = os.path.join(folder, "summary.json"), run_series.series_path(folder)
+        if not (os.path.isfile(summary_path) and series):
             continue
         with open(summary_path) as f:
             parameters = json.load(f)["parameters"]
-        series = pd.read_csv(series_path, usecols=["strain", "C2"])
+        series = pd.read_csv(series, usecols=["strain", "C2"])
         points.append((name, parameters, series))
     if not points:
-        raise SystemExit(f"{study_dir}: no point has both summary.json and series.csv (run `shearbench rheology` "
-                         "first; series.csv is not in git)")
+        raise SystemExit(f"{study_dir}: no point has both summary.json and a stress series (run `shearbench "
+                         "rheology` first; the series are not in git)")
     points.sort(key=lambda p: (p[1]["phi"], p[1]["shear_rate_times_Tn"], p[1]["seed"]))
     return points
 

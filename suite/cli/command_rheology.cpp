@@ -354,8 +354,7 @@ void run_study(const Options& options) {
   if (stop) {
     fmt::print(stderr,
                "rheology: stopped; the running points wrote their checkpoints: run the same command to resume\n");
-    lock.release();
-    std::exit(130);
+    throw Interrupted{};
   }
   if (!failures.empty()) {
     std::string all;

@@ -16,7 +16,7 @@
 #include <shearbench/formats/json_output.hpp>
 #include <shearbench/formats/scene_file.hpp>
 #include <shearbench/runs/plan.hpp>
-#include <shearbench/runs/shear_execution.hpp>
+#include <shearbench/runs/run_driver.hpp>
 
 #include "benchmark_table_option.hpp"
 #include "commands.hpp"
@@ -214,14 +214,19 @@ void add_scene_commands(CLI::App& app) {
       }
       return;
     }
-    ShearExecution execution;
+    RunRequest execution;
     execution.out = out;
     execution.checkpoint = out / "checkpoint.bin";
     execution.dump_every = scene.dump_every;
     execution.progress = !run_options->quiet;
     execution.provenance = provenance;
     execution.extra_files = {{"scene.toml", scene.source}, {"plan.json", planned.dump(2) + "\n"}};
-    const nlohmann::json summary = execute_shear(*shear, execution);
+    const RunOutcome outcome = run_into_folder(*shear, execution);
+    if (outcome.status == RunStatus::interrupted) {
+      fmt::print(stderr, "shearbench: {}\n", outcome.note);
+      throw Interrupted{};
+    }
+    const nlohmann::json& summary = outcome.summary;
     if (run_options->json) {
       fmt::print("{}\n", summary.dump(2));
     } else {

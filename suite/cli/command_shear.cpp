@@ -18,7 +18,7 @@
 #include <shearbench/harness/shear_run.hpp>
 #include <shearbench/formats/scene_file.hpp>
 #include <shearbench/runs/plan.hpp>
-#include <shearbench/runs/shear_execution.hpp>
+#include <shearbench/runs/run_driver.hpp>
 
 #include "benchmark_table_option.hpp"
 #include "commands.hpp"
@@ -95,7 +95,7 @@ void add_shear_command(CLI::App& app) {
       for (const std::string& warning : shear_regime_warnings(s))
         fmt::print(stderr, "shearbench: warning: {}\n", warning);
     }
-    ShearExecution execution;
+    RunRequest execution;
     if (options->out) require_output_path("--out", *options->out);
     execution.out = options->out.value_or(std::string());
     execution.checkpoint = options->checkpoint;
@@ -110,7 +110,12 @@ void add_shear_command(CLI::App& app) {
         if (!options->quiet) fmt::print(stderr, "shearbench: warning: scene.toml is not written: {}\n", error.what());
       }
     }
-    const nlohmann::json summary = execute_shear(checked, execution);
+    const RunOutcome outcome = run_into_folder(checked, execution);
+    if (outcome.status == RunStatus::interrupted) {
+      fmt::print(stderr, "shearbench: {}\n", outcome.note);
+      throw Interrupted{};
+    }
+    const nlohmann::json& summary = outcome.summary;
     if (options->json) {
       fmt::print("{}\n", summary.dump(2));
       return;

@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
     // app.exit prints the message (or the help); a bad option is bad input,
     // status 2 like every other, whatever CLI11's own code for it.
     return app.exit(error) == 0 ? 0 : 2;
+  } catch (const shearbench::cli::Interrupted&) {
+    return shearbench::cli::kInterruptedStatus;
   } catch (const std::invalid_argument& error) {
     fmt::print(stderr, "shearbench: error: {}\n", error.what());
     return 2;

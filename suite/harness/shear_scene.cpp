@@ -1,6 +1,7 @@
 #include <shearbench/harness/shear_scene.hpp>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -14,6 +15,11 @@
 namespace shearbench {
 
 double ShearScene::spring_time() const { return std::sqrt(mass / law.stiffness); }
+
+double ShearScene::effective_viscosity_factor() const {
+  if (!std::isfinite(law.dashpot) || shear_rate == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  return 2.0 * radius / (law.dashpot * shear_rate);
+}
 
 double ShearScene::box_side() const {
   const double particle_volume = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;

@@ -21,6 +21,7 @@
 #include <shearbench/analysis/shear_band.hpp>
 #include <shearbench/analysis/statistics.hpp>
 #include <shearbench/formats/json_output.hpp>
+#include <shearbench/runs/run_driver.hpp>
 
 namespace shearbench {
 namespace {
@@ -211,14 +212,6 @@ PointRecord load_record(const std::filesystem::path& folder, const std::string& 
       folder.string(), step));
 }
 
-void save(const ShearRun& run, PointRecord& record, const std::string& id, const std::filesystem::path& folder) {
-  record.step = run.step();
-  const std::filesystem::path current = folder / "windows.json";
-  if (std::filesystem::exists(current)) std::filesystem::rename(current, folder / "windows.prev.json");
-  write_file_atomically(current, record.to_json(id).dump());
-  run.write_checkpoint(folder / "checkpoint.bin");
-}
-
 double q6_cutoff(const ShearScene& scene) {
   // 1.2 x the nearest-neighbour distance of the fcc lattice the packing starts
   // from: the first shell of the crystal, and about the first minimum of g(r)
@@ -335,7 +328,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
                      {"shear_stress_collisional", stress["collisional"]["xz"]["mean"].get<double>() / scale},
                      {"shear_stress_streaming", stress["streaming"]["xz"]["mean"].get<double>() / scale}};
     // C2 = 2 a sigma_xz / (R gamma).
-    const double factor = 2.0 * scene.radius / (scene.law.dashpot * scene.shear_rate);
+    const double factor = scene.effective_viscosity_factor();
     viscosity = {{"C2", factor * sxz}, {"standard_error", std::fabs(factor) * sxz_error}};
     anisotropy = {
         {"N1_over_p", (sxx - szz) / pressure}, {"N2_over_p", (szz - syy) / pressure}, {"stress_ratio", sxz / pressure}};
@@ -355,8 +348,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
   };
   const nlohmann::json constitutive = {
       {"C1", combination([&](const Mat3& m) { return (m(2, 2) - m(0, 0)) / s0; })},
-      {"C2", combination(
-                 [&](const Mat3& m) { return 2.0 * scene.radius * m(0, 2) / (scene.law.dashpot * scene.shear_rate); })},
+      {"C2", combination([&](const Mat3& m) { return scene.effective_viscosity_factor() * m(0, 2); })},
       {"C3", combination([&](const Mat3& m) { return 2.0 * (m(0, 0) + m(2, 2) - 2.0 * m(1, 1)) / s0; })},
       {"C4", combination([&](const Mat3& m) { return 2.0 * m(1, 1) / s0; })},
       {"relaxation_time_times_strain_rate", scene.relaxation_time() * std::fabs(scene.shear_rate)}};
@@ -407,24 +399,6 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
   };
 }
 
-std::string series_csv(const ShearRun& run, const ShearScene& scene) {
-  std::string csv = "step,strain";
-  for (const char* part : {"total", "collisional", "streaming"}) {
-    for (const Component& c : kComponents) csv += fmt::format(",sigma_{}_{}", part, c.name);
-  }
-  csv += ",contacts_per_particle,C2\n";
-  const double c2_factor = 2.0 * scene.radius / (scene.law.dashpot * scene.shear_rate);
-  for (const StressSample& s : run.result().samples) {
-    csv += fmt::format("{},{:.10g}", s.step, static_cast<double>(s.step) * scene.dt * std::fabs(scene.shear_rate));
-    for (int part = 0; part < 3; ++part) {
-      const Mat3 m = part == 0 ? Mat3(s.collisional + s.streaming) : part == 1 ? s.collisional : s.streaming;
-      for (const Component& c : kComponents) csv += fmt::format(",{:.10g}", m(c.row, c.column));
-    }
-    csv += fmt::format(",{:.10g},{:.10g}\n", s.contacts_per_particle, c2_factor * (s.collisional + s.streaming)(0, 2));
-  }
-  return csv;
-}
-
 std::string profiles_csv(const PointRecord& record, const ShearScene& scene) {
   std::string csv = "end_strain,bin,z,velocity_x,standard_error,particle_samples\n";
   const double side = scene.box_side();
@@ -458,65 +432,103 @@ bool rheology_point_done(const std::filesystem::path& folder) {
   return std::filesystem::exists(folder / "summary.json");
 }
 
+namespace {
+
+// A point's own part of its run: the profile and order windows, kept beside
+// every checkpoint (windows.json), and its files and analysis once it is done.
+class PointObserver final : public RunObserver {
+ public:
+  PointObserver(const RheologyPoint& point, std::filesystem::path folder, const std::function<void(double)>& progress)
+      : point_(point),
+        scene_(*point.scene),
+        folder_(std::move(folder)),
+        progress_(progress),
+        started_(std::chrono::steady_clock::now()) {}
+
+  void started(const SystemState& initial, double initial_overlap) override {
+    record_.initial_overlap = initial_overlap;
+    measure_order(scene_, initial, 0, record_.initial_q6, record_.initial_translational);
+    record_.open.reset(profile_bins(scene_), 0);
+    begin_call();
+  }
+  void resumed(const ShearRun& run) override {
+    record_ = load_record(folder_, point_.id, run.step());
+    begin_call();
+  }
+  [[nodiscard]] std::uint64_t next_pause(std::uint64_t step) const override {
+    return std::min(scene_.steps, (step / point_.snapshot_every + 1) * point_.snapshot_every);
+  }
+  // A snapshot of the profile; at a window's end, the window's profile and
+  // order, and a checkpoint.
+  bool paused(const ShearRun& run) override {
+    const SystemState state = run.state();
+    record_.open.add(state, scene_.box_side());
+    if (run.step() - record_.open.start_step < point_.window_steps && run.step() != scene_.steps) return false;
+    Window w;
+    w.start_step = record_.open.start_step;
+    w.end_step = run.step();
+    w.bins = record_.open.bins();
+    measure_order(scene_, state, run.step(), w.q6, w.translational);
+    record_.windows.push_back(std::move(w));
+    record_.open.reset(profile_bins(scene_), run.step());
+    if (progress_) progress_(static_cast<double>(run.step()) / static_cast<double>(scene_.steps));
+    return true;
+  }
+  // The windows record of the checkpoint's step, written before it: the one
+  // before stays as windows.prev.json until the checkpoint has replaced its own.
+  void checkpointing(const ShearRun& run) override {
+    account();
+    record_.step = run.step();
+    const std::filesystem::path current = folder_ / "windows.json";
+    if (std::filesystem::exists(current)) std::filesystem::rename(current, folder_ / "windows.prev.json");
+    write_file_atomically(current, record_.to_json(point_.id).dump());
+  }
+  void finished(const ShearRun& run, const nlohmann::json& summary) override {
+    account();
+    write_file_atomically(folder_ / "profiles.csv", profiles_csv(record_, scene_));
+    write_file_atomically(folder_ / "order.csv", order_csv(record_, scene_));
+    nlohmann::json point_summary = analyse(point_, run, record_);
+    point_summary["run"] = summary;
+    write_file_atomically(folder_ / "summary.json", point_summary.dump(2) + "\n");
+  }
+
+ private:
+  void begin_call() {
+    record_.segments.push_back(fmt::format("{} x {}", scene_.kernel, scene_.threads));
+    record_.builds.push_back(this_build());
+  }
+  // This call's time so far into the record's total.
+  void account() {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    record_.wall_seconds += seconds - accounted_;
+    accounted_ = seconds;
+  }
+
+  const RheologyPoint& point_;
+  const ShearScene& scene_;
+  std::filesystem::path folder_;
+  const std::function<void(double)>& progress_;
+  std::chrono::steady_clock::time_point started_;
+  double accounted_ = 0.0;
+  PointRecord record_;
+};
+
+}  // namespace
+
 PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesystem::path& folder,
                                 const std::atomic<bool>* stop, const std::function<void(double)>& progress) {
-  const ShearScene& scene = *point.scene;
-  const auto started = std::chrono::steady_clock::now();
-  std::filesystem::create_directories(folder);
-  const std::filesystem::path checkpoint = folder / "checkpoint.bin";
-  PointRecord record;
-  ShearRun run = [&] {
-    if (std::filesystem::exists(checkpoint)) {
-      ShearRun resumed = ShearRun::resume(point.scene, checkpoint);
-      record = load_record(folder, point.id, resumed.step());
-      return resumed;
-    }
-    const SystemState initial = initial_shear_state(point.scene, nullptr, false, &record.initial_overlap);
-    measure_order(scene, initial, 0, record.initial_q6, record.initial_translational);
-    record.open.reset(profile_bins(scene), 0);
-    return ShearRun(point.scene, initial);
-  }();
-  record.segments.push_back(fmt::format("{} x {}", scene.kernel, scene.threads));
-  record.builds.push_back(this_build());
-  const std::uint64_t first_step = run.step();
-  const double side = scene.box_side();
-  PointRunInfo info;
-  const auto account = [&] {
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    record.wall_seconds += seconds - info.wall_seconds;
-    info.wall_seconds = seconds;
-    info.steps_taken = run.step() - first_step;
-  };
-  while (run.step() < scene.steps) {
-    const std::uint64_t next = std::min(scene.steps, (run.step() / point.snapshot_every + 1) * point.snapshot_every);
-    run.advance(next, {}, stop);
-    if (run.step() < next) {  // stopped
-      account();
-      save(run, record, point.id, folder);
-      return info;
-    }
-    const SystemState state = run.state();
-    record.open.add(state, side);
-    if (run.step() - record.open.start_step >= point.window_steps || run.step() == scene.steps) {
-      Window w;
-      w.start_step = record.open.start_step;
-      w.end_step = run.step();
-      w.bins = record.open.bins();
-      measure_order(scene, state, run.step(), w.q6, w.translational);
-      record.windows.push_back(std::move(w));
-      record.open.reset(profile_bins(scene), run.step());
-      account();
-      save(run, record, point.id, folder);
-      if (progress) progress(static_cast<double>(run.step()) / static_cast<double>(scene.steps));
-    }
-  }
-  account();
-  write_file_atomically(folder / "series.csv", series_csv(run, scene));
-  write_file_atomically(folder / "profiles.csv", profiles_csv(record, scene));
-  write_file_atomically(folder / "order.csv", order_csv(record, scene));
-  write_file_atomically(folder / "summary.json", analyse(point, run, record).dump(2) + "\n");
-  info.finished = true;
-  return info;
+  PointObserver observer(point, folder, progress);
+  RunRequest request;
+  request.out = folder;
+  request.checkpoint = folder / "checkpoint.bin";
+  request.checkpoint_every = 0;  // at the windows' ends (PointObserver::paused)
+  request.progress = false;      // points run side by side
+  request.command = "rheology";
+  request.stop = stop;
+  request.lock_output = false;    // the study's lock covers its points
+  request.write_summary = false;  // the point's summary.json holds the run's
+  const RunOutcome outcome = run_into_folder(point.scene, request, &observer);
+  return {outcome.steps_taken, outcome.wall_seconds, outcome.status == RunStatus::finished};
 }
 
 }  // namespace shearbench

@@ -21,7 +21,7 @@ import subprocess
 import sys
 import tempfile
 
-from shearbench_reports import suite_statistics
+from shearbench_reports import run_series, suite_statistics
 
 MODULE = ["-m", "shearbench_reports.lammps_observables"]
 
@@ -240,7 +240,7 @@ window_strain = 5.0
 
 def check_port_against_the_suite(shearbench):
     # One small rheology point (N = 108, strain 20, under a second): the port, applied to the
-    # point's series.csv, must give the suite's own steady-state cut, means, blocking errors,
+    # point's stress series, must give the suite's own steady-state cut, means, blocking errors,
     # convergence flags and autocorrelation times in its summary.json.
     with tempfile.TemporaryDirectory() as folder:
         study = os.path.join(folder, "study.toml")
@@ -251,20 +251,17 @@ def check_port_against_the_suite(shearbench):
         point = os.path.join(folder, "out", "phi0.3-e0.6-g0.1-s1")
         with open(os.path.join(point, "summary.json")) as f:
             summary = json.load(f)
-        with open(os.path.join(point, "series.csv")) as f:
-            header = f.readline().strip().split(",")
-            columns = list(zip(*[[float(v) for v in line.split(",")] for line in f if line.strip()]))
-        series = dict(zip(header, columns))
+        series = run_series.read_series(point)
     assert summary["band"]["onset_strain"] is None, summary["band"]  # the averages run to the end
-    cut = suite_statistics.steady_state_start(list(series["sigma_total_xz"]))
+    cut = suite_statistics.steady_state_start(list(series["sigma_xz"]))
     assert math.isclose(series["strain"][cut], summary["steady_state"]["from_strain"], rel_tol=1e-9), cut
     assert len(series["strain"]) - cut == summary["steady_state"]["samples"], (cut, summary["steady_state"])
     compared = 0
-    for part in ("total", "collisional", "streaming"):
+    for part, prefix in (("total", "sigma"), ("collisional", "c"), ("streaming", "s")):
         for component in ("xx", "yy", "zz", "xz"):
-            mine = suite_statistics.estimate_mean(list(series[f"sigma_{part}_{component}"][cut:]))
+            mine = suite_statistics.estimate_mean(list(series[f"{prefix}_{component}"][cut:]))
             theirs = summary["stress"][part][component]
-            # series.csv holds 10 significant digits.
+            # The series holds 10 significant digits.
             assert math.isclose(mine["mean"], theirs["mean"], rel_tol=1e-7), (part, component, mine, theirs)
             assert math.isclose(mine["standard_error"], theirs["standard_error"], rel_tol=1e-5), (part, component,
                                                                                                  mine, theirs)

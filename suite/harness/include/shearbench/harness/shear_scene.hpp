@@ -41,6 +41,11 @@ struct ShearScene {
   // T_n = sqrt(m/K) and T_r = R/K.
   [[nodiscard]] double spring_time() const;
   [[nodiscard]] double relaxation_time() const { return law.relaxation_time(); }
+  // The effective viscosity C2 = 2 a sigma_xz / (R gamma) (reference/PHYSICS.md
+  // section 7) per unit of sigma_xz: 2 a / (R gamma); NaN where C2 is not
+  // defined (no shear, or no dashpot: R infinite). Every C2 the suite writes is
+  // this times a sigma_xz.
+  [[nodiscard]] double effective_viscosity_factor() const;
   // L from N and phi.
   [[nodiscard]] double box_side() const;
   [[nodiscard]] KernelSetup kernel_setup() const;

@@ -11,13 +11,13 @@
 //                                   the step they belong to (the one matching
 //                                   the checkpoint is used on resume)
 // and, once it is done:
-//   series.csv    stress samples: step, strain, total/collisional/streaming
-//                 xx, yy, zz, xz (tension positive), contacts per particle
+//   stress_series.csv, velocity_profile.csv  the run's (formats/run_files.hpp)
 //   profiles.csv  per window and z bin: v_x mean, standard error, particle samples
 //   order.csv     per window: Q6 and the fcc (111) translational order
 //   summary.json  the analysis (its presence marks the point done), with its
 //                 provenance: the version and git revision of the build that
-//                 finished it and of every build that ran part of it, in order
+//                 finished it and of every build that ran part of it, in order,
+//                 and under "run" the run's own summary (run_files.hpp)
 // Units: the scene's (a, m, T_n); stresses tension positive unless named P.
 
 #include <atomic>
@@ -39,11 +39,12 @@ struct PointRunInfo {
 };
 
 // Runs (or resumes, when checkpoint.bin is there) the point into `folder`,
-// creating it. Calls `progress` with the fraction done after each window.
-// Checks *stop between windows' snapshots; on a stop writes the checkpoint and
-// returns unfinished. Throws UnstableRunError (nothing overwritten) when the
-// run goes unstable, std::invalid_argument for a folder that holds another
-// point's checkpoint.
+// creating it, through the one run driver (run_driver.hpp) with the point's
+// windows as its observer. Calls `progress` with the fraction done after each
+// window. Checks *stop at every step; on a stop writes the
+// checkpoint and returns unfinished. Throws std::runtime_error (nothing
+// overwritten) when the run goes unstable, std::invalid_argument for a folder
+// that holds another point's checkpoint.
 PointRunInfo run_rheology_point(const RheologyPoint& point, const std::filesystem::path& folder,
                                 const std::atomic<bool>* stop = nullptr,
                                 const std::function<void(double)>& progress = {});
