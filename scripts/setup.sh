@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   gnuplot-nox python3
   python3-pandas python3-ase  # tests/csv_format_test.py, tests/xyz_dump_test.py
-  python3-scipy               # the U test of scripts/bench_compare.py, the t test of scripts/tradeoff_report.py
+  python3-scipy               # the U test of shearbench_reports.bench_compare, the t test of shearbench_reports.tradeoff_report
   lammps liblammps-dev openmpi-bin  # shearbench-lammps (suite/lammps) and its mpirun tests
 )
 # (scripts/tsan.sh installs what its ThreadSanitizer build needs besides these:

@@ -1,5 +1,5 @@
 # The speed-versus-accuracy study from the CSVs of `shearbench accuracy`
-# and scripts/accuracy_report.py. Usage (kernels: scripts/kernel_facts.py, the registry's display order):
+# and shearbench_reports.accuracy_report. Usage (kernels: shearbench_reports.kernel_facts, the registry's display order):
 #   gnuplot -e "dir='results'; kernels='oracle aos'" scripts/plot/accuracy.gp
 # Each PNG is drawn to a temporary name and renamed, so a figure is never half-written.
 

@@ -1,5 +1,5 @@
 # Particle-steps per second against N for every kernel (full step, phi = 0.6),
-# 1 and 2 threads, from results/benchmarks.csv (scripts/bench_report.py): the
+# 1 and 2 threads, from results/benchmarks.csv (shearbench_reports.bench_report): the
 # median of the repetitions, error bars from their min to their max, a line per
 # kernel and thread count; the one-core target and the bound drawn across.
 # The bound is measured in the same run: the fastest kernel's force-only

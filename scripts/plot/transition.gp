@@ -1,4 +1,4 @@
-# The paper's Fig. 12 from the tables of scripts/transition_report.py
+# The paper's Fig. 12 from the tables of shearbench_reports.transition_report
 # (fig12_C2_series.csv, fig12_levels.csv). Usage:
 #   gnuplot -e "dir='results/rheology/transition'" scripts/plot/transition.gp
 # One panel per shear rate: C2 = 2 a sigma_xz / (R gamma) against strain gamma t

@@ -1,7 +1,7 @@
 // `shearbench accuracy`: the binary-collision half of the speed-versus-accuracy
 // study -- errors of e and T_c for every contact scheme and precision against
 // dt, T_n/T_r and the touch phase, with observed orders (CSV). The cost half is
-// the benchmark's --schemes mode; scripts/accuracy_report.py joins the two.
+// the benchmark's --schemes mode; shearbench_reports.accuracy_report joins the two.
 
 #include <algorithm>
 #include <cmath>

@@ -14,7 +14,7 @@
 
 namespace shearbench {
 
-// One row of results/benchmarks.csv (scripts/bench_report.py).
+// One row of results/benchmarks.csv (shearbench_reports.bench_report).
 struct BenchmarkRow {
   std::string mode;  // full_step or force_only
   std::string kernel;
