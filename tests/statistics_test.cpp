@@ -6,6 +6,9 @@
 // tau = (1/2)(1 + rho)/(1 - rho) and, for n >> tau, var(mean) = 2 tau / n.
 
 #include <cmath>
+#include <numbers>
+#include <optional>
+#include <utility>
 #include <cstdint>
 #include <random>
 #include <stdexcept>
@@ -14,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include <shearbench/analysis/constitutive_fit.hpp>
+#include <shearbench/analysis/convergence.hpp>
+#include <shearbench/analysis/friction_law.hpp>
 #include <shearbench/analysis/shear_band.hpp>
 #include <shearbench/analysis/statistics.hpp>
 
@@ -185,6 +190,40 @@ TEST(ShearBand, EmptyBinsAreSkippedAndOnsetNeedsPersistence) {
 // Weighted least squares on points drawn from a known line with known errors:
 // the fit's parameters lie within their standard errors' reach of the truth
 // over many draws, and chi^2 per degree of freedom averages 1.
+// mu(I) from a stress whose answer is worked out by hand: p = 3, rho_p = 3 /
+// (4 pi) for a = m = 1 (sphere volume 4 pi / 3), so I = gamma 2 a / sqrt(p /
+// rho_p) = 0.02 / sqrt(4 pi) and mu = sigma_xz / p = 0.5; a negative shear rate
+// flips the sign of sigma_xz in mu, not of I; no compression, no mu(I).
+TEST(FrictionLaw, GivesTheInertialNumberAndFrictionOfAKnownStress) {
+  ShearScene scene;
+  scene.shear_rate = 0.01;
+  const MeanWithError xx{-2.0, 0.03}, yy{-3.0, 0.03}, zz{-4.0, 0.03}, xz{1.5, 0.06};
+  const std::optional<FrictionLaw> law = friction_law(scene, xx, yy, zz, xz);
+  ASSERT_TRUE(law.has_value());
+  EXPECT_NEAR(law->inertial_number, 0.02 / std::sqrt(4.0 * std::numbers::pi), 1e-15);
+  EXPECT_NEAR(law->friction, 0.5, 1e-15);
+  // se(p) = 0.03; se(I) = I se(p) / (2 p); se(mu) = hypot(0.06 / 3, 0.5 * 0.03 / 3).
+  EXPECT_NEAR(law->inertial_number_standard_error, law->inertial_number * 0.03 / 6.0, 1e-15);
+  EXPECT_NEAR(law->friction_standard_error, std::hypot(0.02, 0.005), 1e-15);
+  scene.shear_rate = -0.01;
+  const MeanWithError negative_xz{-1.5, 0.06};
+  EXPECT_NEAR(friction_law(scene, xx, yy, zz, negative_xz)->friction, 0.5, 1e-15);
+  EXPECT_FALSE(friction_law(scene, MeanWithError{1.0, 0.0}, yy, MeanWithError{2.0, 0.0}, xz).has_value());
+}
+
+// The accuracy study's orders: only the asymptotic range counts (dt <=
+// kOrderFitLargestStep, errors above the round-off floor), and fewer than three
+// such points give no order.
+TEST(Convergence, FittedOrderKeepsOnlyTheAsymptoticRange) {
+  std::vector<std::pair<double, double>> second_order;
+  for (const double dt : {0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625}) second_order.push_back({dt, 3.0 * dt * dt});
+  second_order.push_back({0.003, 1e-13});  // at the floor of double
+  second_order[0].second = 1.0;            // outside the range: would spoil a fit over every point
+  EXPECT_NEAR(fitted_order(second_order, "double"), 2.0, 1e-12);
+  EXPECT_TRUE(std::isnan(fitted_order({{0.05, 1e-3}, {0.025, 2.5e-4}}, "double")));
+  EXPECT_TRUE(std::isnan(fitted_order({{0.05, 1e-7}, {0.025, 5e-7}, {0.0125, 2e-7}}, "float")));
+}
+
 TEST(ConstitutiveFit, WeightedLineRecoversAKnownLineWithHonestErrors) {
   std::mt19937_64 generator(11);
   std::normal_distribution<double> noise(0.0, 1.0);

@@ -1,6 +1,7 @@
 #include <shearbench/analysis/convergence.hpp>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -26,6 +27,18 @@ double observed_order(std::span<const double> dt, std::span<const double> error)
   }
   const auto n = static_cast<double>(dt.size());
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+double fitted_order(const std::vector<std::pair<double, double>>& dt_error, std::string_view precision) {
+  const double round_off_floor = precision == "float" ? 1e-6 : 1e-12;
+  std::vector<double> steps, errors;
+  for (const auto& [dt, error] : dt_error) {
+    if (dt <= kOrderFitLargestStep && error > round_off_floor) {
+      steps.push_back(dt);
+      errors.push_back(error);
+    }
+  }
+  return steps.size() >= 3 ? observed_order(steps, errors) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace shearbench

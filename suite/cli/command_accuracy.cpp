@@ -27,24 +27,6 @@
 namespace shearbench::cli {
 namespace {
 
-// Steps of the asymptotic range the orders are fitted over, and the error
-// below which a point is at the precision's round-off floor and left out.
-constexpr double kFitLargestStep = 0.05;
-double round_off_floor(const std::string& precision) { return precision == "float" ? 1e-6 : 1e-12; }
-
-// Least-squares order of errors against dt over the fit range, NaN with fewer
-// than three usable points.
-double fitted_order(const std::vector<std::pair<double, double>>& dt_error, const std::string& precision) {
-  std::vector<double> steps, errors;
-  for (const auto& [dt, error] : dt_error) {
-    if (dt <= kFitLargestStep && error > round_off_floor(precision)) {
-      steps.push_back(dt);
-      errors.push_back(error);
-    }
-  }
-  return steps.size() >= 3 ? observed_order(steps, errors) : NAN;
-}
-
 std::string format_order(double order) { return std::isnan(order) ? "nan" : fmt::format("{:.3f}", order); }
 
 // The shear-box half: every scheme and step against the reference run.
@@ -220,7 +202,7 @@ void add_accuracy_command(CLI::App& app) {
     write_file_atomically(dir / "accuracy_by_step.csv", steps);
     write_file_atomically(dir / "accuracy_step_orders.csv", step_orders);
     fmt::print("binary collisions, {} phases a point, T_n/T_r in [0, {}], orders fitted over dt <= {} T_n:\n{}",
-               options->grid.phases, options->goal_ratio, kFitLargestStep, summary);
+               options->grid.phases, options->goal_ratio, kOrderFitLargestStep, summary);
   });
 }
 
