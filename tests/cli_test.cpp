@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "support/run_command.hpp"
@@ -371,6 +372,44 @@ TEST(CommandLine, TheSceneFileThatShearWritesRepeatsTheRun) {
     return nlohmann::json::parse(read_text(summary))["parameters"];
   };
   EXPECT_EQ(parameters(dir / "run" / "summary.json"), parameters(dir / "shear" / "summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+// analyse: the suite's statistics of a CSV's columns, a shorter column ending at
+// its first empty field; bad files and columns refused by name.
+TEST(CommandLine, AnalyseGivesTheSuitesStatisticsOfEachColumn) {
+  const auto dir = scratch("analyse");
+  std::filesystem::create_directories(dir);
+  std::string text = "flat,alternating\n";
+  for (int k = 0; k < 16; ++k) text += k < 8 ? fmt::format("3,{}\n", k % 2 ? -1 : 1) : "3,\n";
+  write_text(dir / "series.csv", text);
+  const Outcome outcome = run("analyse " + (dir / "series.csv").string() + " --json");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto columns = nlohmann::json::parse(outcome.output)["columns"];
+  EXPECT_EQ(columns["flat"]["samples"], 16);
+  EXPECT_EQ(columns["flat"]["mean"], 3.0);
+  EXPECT_EQ(columns["flat"]["standard_error"], 0.0);
+  EXPECT_EQ(columns["flat"]["converged"], true);
+  EXPECT_EQ(columns["alternating"]["samples"], 8);
+  EXPECT_EQ(columns["alternating"]["mean"], 0.0);
+  EXPECT_DOUBLE_EQ(columns["alternating"]["variance"].get<double>(), 8.0 / 7.0);  // N - 1
+
+  const Outcome unknown = run("analyse " + (dir / "series.csv").string() + " --column sigma_xz");
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--column sigma_xz"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("flat, alternating"), std::string::npos) << unknown.output;
+  write_text(dir / "bad.csv", "a,b\n1,2\n1,x\n");
+  const Outcome bad = run("analyse " + (dir / "bad.csv").string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.csv:3: column 'b' = 'x' is not a number"), std::string::npos) << bad.output;
+  write_text(dir / "gap.csv", "a,b\n1,1\n,1\n2,1\n");
+  const Outcome gap = run("analyse " + (dir / "gap.csv").string());
+  EXPECT_EQ(gap.status, 2) << gap.output;
+  EXPECT_NE(gap.output.find("gap.csv:4: column 'a' has a value after an empty field"), std::string::npos) << gap.output;
+  write_text(dir / "short.csv", "a\n1\n2\n");
+  const Outcome short_series = run("analyse " + (dir / "short.csv").string());
+  EXPECT_EQ(short_series.status, 2) << short_series.output;
+  EXPECT_NE(short_series.output.find("column 'a': "), std::string::npos) << short_series.output;
   std::filesystem::remove_all(dir);
 }
 

@@ -6,11 +6,12 @@ error, compared in combined standard errors.
         [--n 108000] [--phi 0.5] [--ratio 0.3] [--shear-rate 0.1] [--dt 0.04] [--steps 5000]
         [--sample-every 10] [--seed 1] [--kernel simd] [--threads 2]
         [--ranks 2] [--keep DIR] [--out results/lammps_observables.json]
-    python3 -m shearbench_reports.lammps_observables --from DIR [--out ...]   # analyse a kept DIR again
+    python3 -m shearbench_reports.lammps_observables --shearbench PATH --from DIR [--out ...]   # analyse a kept DIR again
 
 The two programs (suite/cli/shearbench and suite/lammps/shearbench-lammps of one
 build) come from the flags or, without them, from the environment variables
-SHEARBENCH and SHEARBENCH_LAMMPS_DRIVER; --from needs neither.
+SHEARBENCH and SHEARBENCH_LAMMPS_DRIVER; --from needs only shearbench (its
+statistics: `shearbench analyse`).
 
 The scene is exported once with `shearbench export-lammps` (scene.data: the packing
 of the suite's initial_shear_state for this seed, affine velocities, no contacts) and
@@ -27,7 +28,7 @@ section 7): the deck's stress file holds LAMMPS's momentum fluxes c_pvir (contac
 and c_pkin (streaming), compression positive, so sigma_c = -c_pvir, sigma_s = -c_pkin.
 
 Statistics are those of the suite (suite/analysis/statistics.cpp, reference/PHYSICS.md
-section 10), ported line for line in suite_statistics: the transient is cut by MSER-5 on each
+section 10), computed by the suite itself (`shearbench analyse`, through suite_statistics): the transient is cut by MSER-5 on each
 engine's total sigma_xz (the rule of `shearbench rheology`); both engines are then
 averaged over the same samples, from the later of the two cuts to the end; every
 mean has the blocking standard error at the Lee-Kent-Towler block length (where no
@@ -59,6 +60,7 @@ import time
 from shearbench_reports.files import atomic_write
 from shearbench_reports.lammps_comparison import mpi_environment, mpirun_prefix  # shared with the throughput rows
 from shearbench_reports.programs import SHEARBENCH, SHEARBENCH_LAMMPS, add_program_argument, resolve_program
+from shearbench_reports import suite_statistics
 from shearbench_reports.provenance import format_load, git_revision, load_average, local_timestamp
 from shearbench_reports.suite_statistics import (MSER_BATCH, _mean, _unbiased_variance, estimate_mean,
                                                  steady_state_start)
@@ -547,6 +549,7 @@ def main():
 
     if not args.out.endswith(".json"):
         fail(f"--out {args.out!r} must name a .json file (the table goes beside it as .md)")
+    suite_statistics.use_program(resolve_program(parser, args, SHEARBENCH))
     if args.source:
         if not os.path.isfile(os.path.join(args.source, "run.json")):
             fail(f"--from {args.source!r} holds no run.json: it must be a folder written with --keep")

@@ -1,29 +1,56 @@
-"""The suite's statistics of a time series, in Python: a mirror of
-suite/analysis/statistics.cpp, line for line.
+"""The suite's statistics of a time series, computed by the suite itself.
 
 The rules `shearbench rheology` applies to a series (reference/PHYSICS.md
-section 10): the MSER-5 steady-state cut (steady_state_start), the mean with
-its blocking standard error at the Lee-Kent-Towler block length (estimate_mean)
-and the integrated autocorrelation time with Sokal's window
-(integrated_autocorrelation_time). lammps_observables applies them to both
-engines' stress series. The port is checked against the C++ by
-tests/scripts/lammps_observables_test.py (the ctest
-Scripts.LammpsObservablesFindsAKnownOffsetWithTheSuitesStatistics): on a small
-rheology point's stress series it must give that point's summary.json. A change to
-statistics.cpp must be made here too, or the test fails.
+section 10): the MSER-5 steady-state cut (steady_state_start), and the mean with
+its blocking standard error at the Lee-Kent-Towler block length and the
+integrated autocorrelation time with Sokal's window (estimate_mean). Each call
+runs `shearbench analyse` (suite/analysis/statistics.cpp) on the series, so the
+reports and the suite cannot disagree: there is no second copy of the rules.
+The program is the one named by SHEARBENCH, or by use_program() (a report's
+--shearbench); bad series raise ValueError with the program's message.
+
+_mean and _unbiased_variance are the plain sample mean and variance, for the
+reports' own arithmetic (ratios, spreads); they are not a rule of the suite.
 """
 
-import math
+import json
+import os
+import subprocess
+import tempfile
 
-MSER_BATCH = 5
+MSER_BATCH = 5  # the batch length of the suite's MSER rule (statistics.hpp)
+
+_program = None
 
 
-def _check_samples(series, minimum, what):
-    if len(series) < minimum:
-        raise ValueError(f"{what} needs at least {minimum} samples; the series has {len(series)}")
-    for k, v in enumerate(series):
-        if not math.isfinite(v):
-            raise ValueError(f"{what}: sample {k} of the series is {v}")
+def use_program(path):
+    """The shearbench binary that computes the statistics (else $SHEARBENCH)."""
+    global _program
+    _program = path
+
+
+def _shearbench():
+    path = _program or os.environ.get("SHEARBENCH", "")
+    if not path:
+        raise RuntimeError("suite_statistics needs the shearbench program: call use_program(PATH) or set SHEARBENCH")
+    return path
+
+
+def _analyse(series, steady_state):
+    with tempfile.NamedTemporaryFile("w", suffix=".csv", prefix="shearbench-analyse-", delete=False) as f:
+        # repr: the shortest text that reads back as the same double.
+        f.write("x\n" + "".join(f"{float(v)!r}\n" for v in series))
+        path = f.name
+    try:
+        command = [_shearbench(), "analyse", path, "--json"] + (["--steady-state"] if steady_state else [])
+        done = subprocess.run(command, capture_output=True, text=True)
+    finally:
+        os.unlink(path)
+    if done.returncode == 2:
+        raise ValueError(done.stderr.strip().replace(path, "the series"))
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed ({done.returncode}): {done.stderr.strip()}")
+    return json.loads(done.stdout)["columns"]["x"]
 
 
 def _mean(values):
@@ -34,70 +61,13 @@ def _unbiased_variance(values, mean):
     return sum((v - mean) * (v - mean) for v in values) / (len(values) - 1)
 
 
-def integrated_autocorrelation_time(series, window_factor=5.0):
-    """tau = 1/2 + sum_{t=1}^{M} rho(t), Sokal's window: the smallest M >= window_factor tau(M)."""
-    _check_samples(series, 2, "the autocorrelation time")
-    n = len(series)
-    mean = _mean(series)
-    d = [v - mean for v in series]
-    c0 = sum(x * x for x in d) / n
-    if c0 == 0.0:
-        return 0.5
-    tau = 0.5
-    for lag in range(1, n):
-        tau += sum(d[k] * d[k + lag] for k in range(n - lag)) / n / c0
-        if lag >= window_factor * tau:
-            break
-    return tau
-
-
 def estimate_mean(series):
-    """Mean, blocking scan (1, 2, 4, ... while >= 4 blocks), the smallest block length B
-    with B^3 > 2 n (SE(B)/SE(1))^4, and the autocorrelation time."""
-    _check_samples(series, 8, "a mean with a standard error")
-    n = len(series)
-    e = {"samples": n, "mean": _mean(series)}
-    e["variance"] = _unbiased_variance(series, e["mean"])
-    levels, blocks, length = [], list(series), 1
-    while len(blocks) >= 4:
-        m = _mean(blocks)
-        levels.append((length, len(blocks), math.sqrt(_unbiased_variance(blocks, m) / len(blocks))))
-        blocks = [0.5 * (blocks[2 * k] + blocks[2 * k + 1]) for k in range(len(blocks) // 2)]
-        length *= 2
-    first = levels[0][2]
-    converged, block_length, standard_error, largest = False, 0, 0.0, 0.0
-    for b, _, se in levels:
-        largest = max(largest, se)
-        if converged or first == 0.0:
-            continue
-        ratio = se / first
-        if b * b * b > 2.0 * n * ratio ** 4:
-            converged, block_length, standard_error = True, b, se
-    if first == 0.0:
-        converged, block_length = True, 1
-    elif not converged:
-        standard_error = largest
-    e.update(standard_error=standard_error, block_length=block_length, converged=converged,
-             autocorrelation_time=integrated_autocorrelation_time(series))
-    return e
+    """{samples, mean, variance, standard_error, block_length, converged, autocorrelation_time}."""
+    return _analyse(series, steady_state=False)
 
 
 def steady_state_start(series, batch=MSER_BATCH):
-    """MSER: the truncation (a multiple of batch, at most half the batches) minimising
-    sum (y - mean)^2 / (n - d)^2 over the remaining batch means y."""
-    if batch == 0:
-        raise ValueError("the MSER batch length is 0; it must be at least 1")
-    _check_samples(series, 4 * batch, "the steady-state cut (MSER)")
-    batches = len(series) // batch
-    means = [_mean(series[b * batch:(b + 1) * batch]) for b in range(batches)]
-    total, squares = [0.0] * (batches + 1), [0.0] * (batches + 1)
-    for b in range(batches - 1, -1, -1):
-        total[b] = total[b + 1] + means[b]
-        squares[b] = squares[b + 1] + means[b] * means[b]
-    best, best_value = 0, math.inf
-    for d in range(batches // 2 + 1):
-        kept = batches - d
-        value = max(0.0, squares[d] - total[d] * total[d] / kept) / (kept * kept)
-        if value < best_value:
-            best, best_value = d, value
-    return best * batch
+    """The MSER-5 cut: the index of the steady state's first sample."""
+    if batch != MSER_BATCH:
+        raise ValueError(f"the suite's MSER rule has batches of {MSER_BATCH}, not {batch}")
+    return _analyse(series, steady_state=True)["steady_state_start"]

@@ -3,6 +3,7 @@
 add_executable(shearbench
   main.cpp
   command_accuracy.cpp
+  command_analyse.cpp
   command_collide.cpp
   command_crosscheck.cpp
   command_curves.cpp

@@ -22,5 +22,6 @@ void add_crosscheck_command(CLI::App& app);
 void add_export_lammps_command(CLI::App& app);
 void add_accuracy_command(CLI::App& app);
 void add_rheology_command(CLI::App& app);
+void add_analyse_command(CLI::App& app);
 
 }  // namespace shearbench::cli

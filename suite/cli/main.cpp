@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   shearbench::cli::add_export_lammps_command(app);
   shearbench::cli::add_accuracy_command(app);
   shearbench::cli::add_rheology_command(app);
+  shearbench::cli::add_analyse_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -8,10 +8,10 @@ exact one; the transient is cut and both sides averaged over the same steps; z i
 difference over the combined error; a known offset on one component is found in exactly the
 observables that contain it; runs that share their first half are reported as tracking until
 the step where they part; a slow drift is found between the window's halves; bad input exits
-with status 2 and writes nothing. And the port of the suite's statistics
-(shearbench_reports.suite_statistics, a mirror of suite/analysis/statistics.cpp) gives, on a
-small rheology point's series.csv, the numbers of that point's summary.json (argument: the
-shearbench program). PYTHONPATH=scripts (tests/CMakeLists.txt sets it)."""
+with status 2 and writes nothing. And the statistics it uses
+(shearbench_reports.suite_statistics, through `shearbench analyse`) give known answers on
+constructed series and, on a small rheology point's stress series, the numbers of that
+point's summary.json (argument: the shearbench program). PYTHONPATH=scripts (tests/CMakeLists.txt sets it)."""
 
 import json
 import math
@@ -191,13 +191,12 @@ def check_drift():
 
 
 def check_statistics_port():
-    # The port's rules on small series whose answers follow from the definitions.
+    # The suite's rules (through `shearbench analyse`) on small series whose answers follow from the definitions.
     assert suite_statistics.steady_state_start([10.0] * 20 + [1.0, 2.0] * 40) == 20
     constant = suite_statistics.estimate_mean([3.0] * 16)
     assert constant["standard_error"] == 0.0 and constant["converged"] and constant["block_length"] == 1
     white = suite_statistics.estimate_mean([1.0, -1.0] * 4)  # anticorrelated: blocks of 2 are constant
     assert [round(x, 12) for x in (white["mean"], white["variance"])] == [0.0, round(8 / 7, 12)], white
-    assert suite_statistics.integrated_autocorrelation_time([5.0] * 4) == 0.5
     for bad in ([1.0] * 7, [1.0] * 7 + [math.nan]):
         try:
             suite_statistics.estimate_mean(bad)
@@ -239,7 +238,7 @@ window_strain = 5.0
 
 
 def check_port_against_the_suite(shearbench):
-    # One small rheology point (N = 108, strain 20, under a second): the port, applied to the
+    # One small rheology point (N = 108, strain 20, under a second): the statistics, applied to the
     # point's stress series, must give the suite's own steady-state cut, means, blocking errors,
     # convergence flags and autocorrelation times in its summary.json.
     with tempfile.TemporaryDirectory() as folder:
@@ -295,6 +294,7 @@ def check_bad_input(shearbench):
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: lammps_observables_test.py SHEARBENCH (the built program)")
+    suite_statistics.use_program(sys.argv[1])
     check_statistics_port()
     check_port_against_the_suite(sys.argv[1])
     check_independent_runs()
