@@ -79,6 +79,8 @@ shearbench_test(cell_sort_test SOURCES cell_sort_test.cpp LIBS shearbench_kernel
 target_include_directories(cell_sort_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
 shearbench_test(team_policy_test SOURCES team_policy_test.cpp LIBS shearbench_kernels)
 target_include_directories(team_policy_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
+shearbench_test(list_chassis_test SOURCES list_chassis_test.cpp LIBS shearbench_kernels)
+target_include_directories(list_chassis_test PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
 
 # The ThreadSanitizer run's controls (tests/tsan_race_control.cpp): a pass with
 # a deliberate lost-update race, which ThreadSanitizer must report, and the

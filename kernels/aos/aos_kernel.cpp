@@ -17,9 +17,8 @@
 #include "common/setup_check.hpp"
 
 namespace shearbench {
-AosKernel::AosKernel(const KernelSetup& setup, AosOptions options)
+AosKernel::AosKernel(const KernelSetup& setup)
     : setup_(common::checked_setup(setup, name, max_threads)),
-      options_(options),
       coefficients_(setup_),
       cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
       deferred_(setup_.threads),
@@ -121,7 +120,6 @@ void AosKernel::save(SystemState& state) const {
 }
 
 void AosKernel::swap_spares() {
-  if (!options_.sort_at_rebuild) return;
   // The arrays the move reads become the spares, whose storage it writes.
   sorted_.resize(particles_.size());
   particles_.swap(sorted_);
@@ -129,13 +127,6 @@ void AosKernel::swap_spares() {
 }
 
 void AosKernel::move_particles(int thread) {
-  if (!options_.sort_at_rebuild) {
-    // The particles stay; the members of each cell are listed in storage order.
-    cell_sort_.scatter(thread, cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t /*cell*/) {
-      cell_members_[to] = static_cast<std::uint32_t>(k);
-    });
-    return;
-  }
   // Storage order becomes cell order: the members of a cell are contiguous.
   cell_sort_.scatter(thread, spare_cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t cell) {
     particles_[to] = sorted_[k];

@@ -44,11 +44,6 @@
 
 namespace shearbench {
 
-struct AosOptions {
-  // Re-order particles by cell at every rebuild (spatial locality).
-  bool sort_at_rebuild = true;
-};
-
 class AosKernel : public common::ListChassis<AosKernel> {
  public:
   static constexpr std::string_view name = "aos";
@@ -60,8 +55,7 @@ class AosKernel : public common::ListChassis<AosKernel> {
 
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
-  explicit AosKernel(const KernelSetup& setup) : AosKernel(setup, AosOptions{}) {}
-  AosKernel(const KernelSetup& setup, AosOptions options);
+  explicit AosKernel(const KernelSetup& setup);
 
   void load(const SystemState& state);
   void save(SystemState& state) const;
@@ -131,9 +125,13 @@ class AosKernel : public common::ListChassis<AosKernel> {
   void apply_deferred(int thread);
   void sample_particles(int thread);
 
-  // The layout's parts of a rebuild (list_chassis.hpp); ListChassis has the
-  // rest, list_may_be_stale and rebuild_serially.
+  // The chassis reads the kernel's state (list_chassis.hpp).
   friend class common::ListChassis<AosKernel>;
+
+ public:
+  // The layout's parts of a rebuild (common::ChassisLayout, list_chassis.hpp):
+  // public for the concept's check; only the chassis calls them. ListChassis
+  // has the rest, list_may_be_stale and rebuild_serially.
   [[nodiscard]] std::size_t size() const noexcept { return particles_.size(); }
   [[nodiscard]] const Vec3& position_of(std::size_t k) const noexcept { return particles_[k].position; }
   [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return particles_[k].id; }
@@ -146,6 +144,8 @@ class AosKernel : public common::ListChassis<AosKernel> {
   void resize_entries(std::size_t entries) { neighbours_.resize(entries); }
   void join_entries(int thread, std::size_t first_entry);
   void finish_rebuild(std::uint64_t step);
+
+ private:
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
   void load_continuation(const SystemState& state);
@@ -159,7 +159,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
   [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
 
   KernelSetup setup_;
-  AosOptions options_;
   common::ContactCoefficients coefficients_;
   common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
@@ -175,8 +174,10 @@ class AosKernel : public common::ListChassis<AosKernel> {
   std::uint64_t build_step_ = 0;
 
   // Scratch reused between rebuilds and steps.
-  std::vector<std::uint32_t> cell_members_;  // storage slots in cell order
-  std::vector<Particle> sorted_;             // the particles before the move into cell order
+  // Storage slots in cell order: since every rebuild sorts, slot k itself (the
+  // list build reads it through this table, as when sorting was optional).
+  std::vector<std::uint32_t> cell_members_;
+  std::vector<Particle> sorted_;  // the particles before the move into cell order
   common::DeferredForces deferred_;
   common::BlockSamples block_samples_;
   common::OwnerRanges ranges_;
@@ -189,5 +190,7 @@ class AosKernel : public common::ListChassis<AosKernel> {
 
 static_assert(ContactKernel<AosKernel>);
 static_assert(ForceOnlyKernel<AosKernel>);
+
+static_assert(common::ChassisLayout<AosKernel>);
 
 }  // namespace shearbench

@@ -24,25 +24,17 @@
 // The cell order, the list and its history are those of the serial rebuild
 // for any thread count.
 //
-// The layout is the kernel's. Besides setup_ (its KernelSetup), build_step_
-// (the step of the last build), cells_, ranges_, row_start_ and entry_row_
-// (the CSR row starts and the row of each entry), a kernel built on
-// ListChassis has
-//   std::size_t size() const;                  // particles
-//   Vec3 position_of(std::size_t k) const;     // of storage slot k
-//   std::uint32_t id_of(std::size_t k) const;
-//   void swap_spares();                        // part 1 (thread 0)
-//   void move_particles(int thread);           // part 2, with cell_sort_.scatter
-//   void build_rows(int thread, double offset);  // part 3
-//   const std::vector<std::uint32_t>& row_lengths(int thread) const;  // of its range, after part 3
-//   void resize_entries(std::size_t entries);  // part 4
-//   void join_entries(int thread, std::size_t first_entry);  // part 5
-//   void finish_rebuild(std::uint64_t step);   // part 6
-// and makes ListChassis<itself> a friend, which calls them. For step_ranges
-// it also has step_, counters_, phase_times_, range_results_ (RangeResults)
-// and block_samples_ (BlockSamples).
+// The layout is the kernel's: its particles by storage slot and its parts of
+// a rebuild are the concept ChassisLayout below, which the chassis checks by
+// static_assert where it calls them (and each layout beside its class).
+// Besides, the chassis reads the kernel's setup_ (its KernelSetup),
+// build_step_ (the step of the last build), cells_, ranges_, row_start_ and
+// entry_row_ (the CSR row starts and the row of each entry) and, for
+// step_ranges, step_, counters_, phase_times_, range_results_ (RangeResults)
+// and block_samples_ (BlockSamples), as a friend of the kernel.
 
 #include <algorithm>
+#include <concepts>
 #include <cstdint>
 #include <vector>
 
@@ -92,6 +84,31 @@ struct KickConstants {
   return widest;
 }
 
+// What a layout gives the chassis (the parts at the top of the file):
+//   size()                          particles
+//   position_of(k), id_of(k)        of storage slot k
+//   swap_spares()                   part 1 (thread 0)
+//   move_particles(thread)          part 2, with cell_sort_.scatter
+//   build_rows(thread, offset)      part 3
+//   row_lengths(thread)             of the thread's range, after part 3
+//   resize_entries(entries)         part 4
+//   join_entries(thread, first)     part 5
+//   finish_rebuild(step)            part 6
+template <class Layout>
+concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t slot, int thread, double offset,
+                                 std::uint64_t step) {
+  { view.size() } -> std::convertible_to<std::size_t>;
+  { view.position_of(slot) } -> std::convertible_to<Vec3>;
+  { view.id_of(slot) } -> std::same_as<std::uint32_t>;
+  { layout.swap_spares() } -> std::same_as<void>;
+  { layout.move_particles(thread) } -> std::same_as<void>;
+  { layout.build_rows(thread, offset) } -> std::same_as<void>;
+  { view.row_lengths(thread) } -> std::same_as<const std::vector<std::uint32_t>&>;
+  { layout.resize_entries(slot) } -> std::same_as<void>;
+  { layout.join_entries(thread, slot) } -> std::same_as<void>;
+  { layout.finish_rebuild(step) } -> std::same_as<void>;
+};
+
 // The members a list kernel shares through its own (see the top of the file).
 template <class Kernel>
 class ListChassis {
@@ -121,6 +138,7 @@ class ListChassis {
 
   // Part `part` of a rebuild (the top of the file) for `thread`.
   void rebuild_part(int part, int thread, double offset, std::uint64_t step) {
+    static_assert(ChassisLayout<Kernel>, "a list kernel's layout gives the chassis what ChassisLayout names");
     Kernel& kernel = static_cast<Kernel&>(*this);
     switch (part) {
       case 0: {

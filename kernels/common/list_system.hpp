@@ -145,9 +145,14 @@ class ListSystem : public ListChassis<ListSystem> {
   // returns the largest squared non-affine displacement since the build.
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
 
-  // The layout's parts of a rebuild (list_chassis.hpp; the sort is always
-  // on); ListChassis has the rest, list_may_be_stale and rebuild_serially.
+  // The chassis reads the kernel's state (list_chassis.hpp).
   friend class ListChassis<ListSystem>;
+
+ public:
+  // The layout's parts of a rebuild (ChassisLayout, list_chassis.hpp; the sort
+  // is always on): public for the concept's check; only the chassis calls
+  // them. ListChassis has the rest, list_may_be_stale and rebuild_serially.
+  [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
   [[nodiscard]] Vec3 position_of(std::size_t k) const noexcept { return Vec3(x_[k], y_[k], z_[k]); }
   [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return id_[k]; }
   void swap_spares();
@@ -159,6 +164,8 @@ class ListSystem : public ListChassis<ListSystem> {
   void resize_entries(std::size_t entries);
   void join_entries(int thread, std::size_t first_entry);
   void finish_rebuild(std::uint64_t step);
+
+ protected:
   // load() of a state this kernel saved: the storage order, list and build
   // reference of the run, so that it continues bit for bit.
   void load_continuation(const SystemState& state);
@@ -187,7 +194,6 @@ class ListSystem : public ListChassis<ListSystem> {
   [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
   void split_by_particles();
   void split_by_work();
-  [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
 
   KernelSetup setup_;
   std::string_view kernel_name_;  // of the kernel built on this system (a static name)
@@ -257,5 +263,7 @@ class ListSystem : public ListChassis<ListSystem> {
   std::vector<std::uint32_t> spare_id_;
   std::vector<RowScratch> row_scratch_;  // per thread
 };
+
+static_assert(ChassisLayout<ListSystem>);
 
 }  // namespace shearbench::common

@@ -31,8 +31,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <shearbench/kernels/kernel.hpp>
+
 #include "common/exact_team.hpp"
-#include "common/list_chassis.hpp"
 #include "common/phase_clock.hpp"
 
 namespace shearbench::common {

@@ -1,0 +1,53 @@
+// The list chassis's contract with a layout (common::ChassisLayout,
+// kernels/common/list_chassis.hpp) is a concept: the kernels built on the
+// chassis satisfy it, and a layout that lacks a part of the rebuild, or gives a
+// part with the wrong signature, does not (so the chassis's static_assert
+// would stop it at compile time).
+
+#include <cstdint>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "aos/aos_kernel.hpp"
+#include "common/list_chassis.hpp"
+#include "common/list_system.hpp"
+
+namespace shearbench {
+namespace {
+
+struct CompleteLayout {
+  [[nodiscard]] std::size_t size() const { return 0; }
+  [[nodiscard]] Vec3 position_of(std::size_t) const { return Vec3::Zero(); }
+  [[nodiscard]] std::uint32_t id_of(std::size_t) const { return 0; }
+  void swap_spares() {}
+  void move_particles(int) {}
+  void build_rows(int, double) {}
+  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int) const { return lengths; }
+  void resize_entries(std::size_t) {}
+  void join_entries(int, std::size_t) {}
+  void finish_rebuild(std::uint64_t) {}
+  std::vector<std::uint32_t> lengths;
+};
+
+struct WithoutFinish : CompleteLayout {
+  void finish_rebuild() = delete;  // hides the base's: no finish_rebuild(step)
+};
+
+struct RowLengthsByValue : CompleteLayout {
+  [[nodiscard]] std::vector<std::uint32_t> row_lengths(int) const { return lengths; }  // a copy per call
+};
+
+static_assert(common::ChassisLayout<AosKernel>);
+static_assert(common::ChassisLayout<common::ListSystem>);
+static_assert(common::ChassisLayout<CompleteLayout>);
+static_assert(!common::ChassisLayout<WithoutFinish>);
+static_assert(!common::ChassisLayout<RowLengthsByValue>);
+
+TEST(ListChassis, TheLayoutContractIsAConceptThatRefusesAnIncompleteLayout) {
+  // The checks above are at compile time; this test reports that they compiled.
+  SUCCEED();
+}
+
+}  // namespace
+}  // namespace shearbench
