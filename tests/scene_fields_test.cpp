@@ -119,6 +119,13 @@ TEST(SceneFields, AWrittenSceneFileReadsBackAsTheScene) {
   EXPECT_EQ(read.threads, scene.threads);
 }
 
+TEST(SceneFields, ADumpIntervalIsWrittenAsTheFileKeyItIs) {
+  const ShearScene scene = unusual_scene();
+  const Scene read = parse_scene(shear_scene_file(scene, "dumped", 100), "dumped.toml");
+  EXPECT_EQ(read.dump_every, 100u);
+  EXPECT_EQ(parse_scene(shear_scene_file(scene, "plain"), "plain.toml").dump_every, 0u);
+}
+
 TEST(SceneFields, AnUndampedContactIsWrittenAsRatioZero) {
   ShearScene scene;
   scene.law = ContactLaw::from_ratio(1.0, 0.0, 1.0, 2.0);

@@ -1,15 +1,12 @@
 // `shearbench rheology STUDY`: every point of a rheology study, each a resumable
 // run in its own folder (shearbench/runs/rheology_point.hpp), points already done skipped,
-// one or more side by side, then the study's tables (shearbench/runs/rheology_tables.hpp).
+// one or more side by side (shearbench/runs/study_runner.hpp), then the study's tables.
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <mutex>
 #include <optional>
 #include <regex>
 #include <stdexcept>
-#include <thread>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -19,7 +16,7 @@
 #include <shearbench/io/stop_on_signal.hpp>
 #include <shearbench/runs/rheology_point.hpp>
 #include <shearbench/runs/rheology_study.hpp>
-#include <shearbench/runs/rheology_tables.hpp>
+#include <shearbench/runs/study_runner.hpp>
 
 #include "commands.hpp"
 
@@ -34,10 +31,6 @@ struct Options {
   bool list = false;
   bool quiet = false;
 };
-
-double particle_steps(const RheologyPoint& p) {
-  return static_cast<double>(p.scene->particles) * static_cast<double>(p.scene->steps);
-}
 
 void run_study(const Options& options) {
   if (options.jobs < 1 || options.jobs > 64) {
@@ -80,56 +73,33 @@ void run_study(const Options& options) {
   OutputLock lock(out, kFolderLockName, "study folder " + out.string());
   write_file_atomically(out / "study.toml", study.source);
 
-  const std::atomic<bool>& stop = stop_on_signal.requested();
-  std::atomic<std::size_t> next{0};
-  std::mutex report;
-  std::size_t done = selected.size() - pending.size();
-  double work_done = 0.0;
-  std::vector<std::string> failures;
-  const auto started = std::chrono::steady_clock::now();
-  const auto worker = [&] {
-    for (std::size_t k = next++; k < pending.size() && !stop; k = next++) {
-      const RheologyPoint& point = *pending[k];
-      try {
-        const PointRunInfo info = run_rheology_point(point, out / point.id, &stop);
-        const std::lock_guard guard(report);
-        if (!info.finished) continue;
-        ++done;
-        work_done += particle_steps(point);
-        // The tables after every point, so that an interrupted study's are current.
-        write_tables(study, out);
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        const double rate = work_done / elapsed;
-        if (!options.quiet) {
-          fmt::print(stderr, "rheology: {}/{} points done: {} in {:.1f} s ({:.3g} particle-steps/s); ETA {:.0f} s\n",
-                     done, selected.size(), point.id, info.wall_seconds,
-                     static_cast<double>(info.steps_taken) * static_cast<double>(point.scene->particles) /
-                         std::max(info.wall_seconds, 1e-9),
-                     (pending_work - work_done) / std::max(rate, 1e-9));
-        }
-      } catch (const std::exception& error) {
-        const std::lock_guard guard(report);
-        failures.push_back(fmt::format("{}: {}", point.id, error.what()));
-        fmt::print(stderr, "rheology: point {} failed: {}\n", point.id, error.what());
-      }
-    }
-  };
-  std::vector<std::thread> workers;
-  for (int j = 1; j < options.jobs; ++j) workers.emplace_back(worker);
-  worker();
-  for (std::thread& t : workers) t.join();
-  write_tables(study, out);
-  if (stop) {
+  const StudyRun run = run_study_points(
+      study, pending, out, options.jobs, selected.size() - pending.size(), stop_on_signal.requested(),
+      [&](const PointDone& d) {
+        if (options.quiet) return;
+        fmt::print(stderr, "rheology: {}/{} points done: {} in {:.1f} s ({:.3g} particle-steps/s); ETA {:.0f} s\n",
+                   d.points_done, selected.size(), d.point->id, d.run.wall_seconds,
+                   static_cast<double>(d.run.steps_taken) * static_cast<double>(d.point->scene->particles) /
+                       std::max(d.run.wall_seconds, 1e-9),
+                   d.remaining_seconds);
+      },
+      [](const RheologyPoint& point, const std::string& what) {
+        fmt::print(stderr, "rheology: point {} failed: {}\n", point.id, what);
+      });
+  if (run.stopped) {
     fmt::print(stderr,
                "rheology: stopped; the running points wrote their checkpoints: run the same command to resume\n");
     throw Interrupted{};
   }
-  if (!failures.empty()) {
+  if (!run.failures.empty()) {
     std::string all;
-    for (const std::string& f : failures) all += "\n  " + f;
-    throw std::runtime_error(fmt::format("{} of {} points failed:{}", failures.size(), pending.size(), all));
+    for (const std::string& f : run.failures) all += "\n  " + f;
+    throw std::runtime_error(fmt::format("{} of {} points failed:{}", run.failures.size(), pending.size(), all));
   }
-  if (!options.quiet) fmt::print(stderr, "rheology: {} points done; table {}\n", done, (out / "points.csv").string());
+  if (!options.quiet) {
+    fmt::print(stderr, "rheology: {} points done; table {}\n", selected.size() - pending.size() + run.points_done,
+               (out / "points.csv").string());
+  }
 }
 
 }  // namespace

@@ -105,7 +105,7 @@ void add_shear_command(CLI::App& app) {
     // The scene as a file, so that `shearbench run DIR/scene.toml` repeats the run.
     if (!execution.out.empty()) {
       try {
-        execution.extra_files.emplace_back("scene.toml", shear_scene_file(s, "shear"));
+        execution.extra_files.emplace_back("scene.toml", shear_scene_file(s, "shear", options->dump_every));
       } catch (const std::invalid_argument& error) {
         if (!options->quiet) fmt::print(stderr, "shearbench: warning: scene.toml is not written: {}\n", error.what());
       }

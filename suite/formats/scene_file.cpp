@@ -417,11 +417,12 @@ std::string toml_text(const SceneFileEntry& entry) {
 
 }  // namespace
 
-std::string shear_scene_file(const ShearScene& scene, std::string_view name) {
+std::string shear_scene_file(const ShearScene& scene, std::string_view name, std::uint64_t dump_every) {
   std::vector<SceneFileEntry> entries;
   for (const SceneField& field : scene_fields()) {
     if (auto entry = scene_file_entry(field, scene)) entries.push_back(*entry);
   }
+  if (dump_every > 0) entries.push_back({"sampling", "dump_every", dump_every});
   std::string text = fmt::format("name = \"{}\"\nkind = \"shear\"\n", name);
   // Tables in the order of their first field, each field under its table.
   std::vector<std::string_view> tables;

@@ -44,9 +44,11 @@ struct Scene {
 
 // A scene file that parse_scene reads back as `scene` (every field of
 // scene_fields.hpp that a file can hold, each in its shortest round-trip
-// form), named `name`. Throws std::invalid_argument naming a count that TOML's
-// 64-bit signed integers cannot hold.
-[[nodiscard]] std::string shear_scene_file(const ShearScene& scene, std::string_view name);
+// form), named `name`, with sampling.dump_every = `dump_every` when it is not 0
+// (a file's key, not a field of the scene). Throws std::invalid_argument
+// naming a count that TOML's 64-bit signed integers cannot hold.
+[[nodiscard]] std::string shear_scene_file(const ShearScene& scene, std::string_view name,
+                                           std::uint64_t dump_every = 0);
 
 // The shear scene of a parsed file (with the kernel and threads it holds by
 // then), checked once by validate(); its errors name the file.
