@@ -6,13 +6,13 @@
 # thread still pay when the machine is not idle? BENCH_ARGS --team=parallel
 # measures the kernels' fixed team instead of their adaptive one.
 #
-# Usage: scripts/bench_under_load.sh --out DIR [--bench PATH] [--shearbench PATH] [--n N] [--phi PHI]
+# Usage: scripts/bench_under_load.sh --out DIR --bench PATH --shearbench PATH [--n N] [--phi PHI]
 #                                    [--rounds R] [--setting 'LABEL=VAR=VALUE ...'] [-- BENCH_ARGS...]
 #
 #   --out DIR      where the Google Benchmark JSON files (CASE-ROUND.json) and
 #                  the table (under_load.md) go; created if missing
-#   --bench PATH   the benchmark binary (default build/release/suite/bench/shearbench_bench)
-#   --shearbench PATH  the program, asked for the threaded kernels (default build/release/suite/cli/shearbench)
+#   --bench PATH   the benchmark binary (suite/bench/shearbench_bench of a build)
+#   --shearbench PATH  the program, asked for the threaded kernels (suite/cli/shearbench of the same build)
 #   --n N, --phi PHI   the box (default 10976, 0.6)
 #   --rounds R     rounds (default 5); each round runs every case once, one
 #                  repetition each, so that a slow spell of a shared machine
@@ -32,8 +32,8 @@ scripts_dir=$(cd "$(dirname "$0")" && pwd)
 export PYTHONPATH="$scripts_dir${PYTHONPATH:+:$PYTHONPATH}"
 
 out=""
-bench=build/release/suite/bench/shearbench_bench
-shearbench=build/release/suite/cli/shearbench
+bench=""
+shearbench=""
 n=10976
 phi=0.6
 rounds=5
@@ -59,6 +59,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 if [ -z "$out" ]; then echo "bench_under_load.sh: --out DIR is required" >&2; exit 2; fi
+if [ -z "$bench" ] || [ -z "$shearbench" ]; then
+  echo "bench_under_load.sh: --bench PATH and --shearbench PATH are required (the two programs of one build)" >&2; exit 2
+fi
 if ! [[ "$rounds" =~ ^[1-9][0-9]*$ ]]; then
   echo "bench_under_load.sh: --rounds = $rounds: it must be a whole number of at least 1" >&2; exit 2
 fi
