@@ -60,7 +60,7 @@ import time
 from shearbench_reports.files import atomic_write
 from shearbench_reports.lammps_comparison import mpi_environment, mpirun_prefix  # shared with the throughput rows
 from shearbench_reports.programs import SHEARBENCH, SHEARBENCH_LAMMPS, add_program_argument, resolve_program
-from shearbench_reports import suite_statistics
+from shearbench_reports import run_series, suite_statistics
 from shearbench_reports.provenance import format_load, git_revision, load_average, local_timestamp
 from shearbench_reports.suite_statistics import (MSER_BATCH, _mean, _unbiased_variance, estimate_mean,
                                                  steady_state_start)
@@ -77,23 +77,16 @@ def fail(message):
 
 # ---- The two engines' samples ---------------------------------------------
 
-def read_suite_series(path):
-    """stress_series.csv of `shearbench shear --out`: {step: (sigma_c[6], sigma_s[6])}, tension positive."""
-    with open(path) as f:
-        header = f.readline().strip().split(",")
-        wanted = [f"c_{c}" for c in COMPONENTS] + [f"s_{c}" for c in COMPONENTS]
-        missing = [w for w in ["step"] + wanted if w not in header]
-        if missing:
-            raise ValueError(f"{path}: no column(s) {', '.join(missing)} in its header")
-        where = [header.index(w) for w in wanted]
-        samples = {}
-        for line in f:
-            if not line.strip():
-                continue
-            values = line.strip().split(",")
-            row = [float(values[i]) for i in where]
-            samples[int(values[header.index("step")])] = (row[:6], row[6:])
-    return samples
+def read_suite_series(folder):
+    """The stress series of `shearbench shear --out FOLDER` (run_series): {step: (sigma_c[6], sigma_s[6])}, tension
+    positive."""
+    series = run_series.read_series(folder)
+    wanted = [f"c_{c}" for c in COMPONENTS] + [f"s_{c}" for c in COMPONENTS]
+    missing = [w for w in ["step"] + wanted if w not in series]
+    if missing:
+        raise ValueError(f"{run_series.series_path(folder)}: no column(s) {', '.join(missing)} in its header")
+    return {int(step): ([series[f"c_{c}"][k] for c in COMPONENTS], [series[f"s_{c}"][k] for c in COMPONENTS])
+            for k, step in enumerate(series["step"])}
 
 
 def read_lammps_stress(path):
@@ -499,7 +492,7 @@ def analyse(folder, out):
         record = json.load(f)
     scene = record["scene"]
     lammps = read_lammps_stress(os.path.join(folder, "lammps", "stress.txt"))
-    suite = read_suite_series(os.path.join(folder, "suite", "stress_series.csv"))
+    suite = read_suite_series(os.path.join(folder, "suite"))
     window, tracking, rows = compare_engines(lammps, suite, scene)
     report = {
         "what": "steady-state mean stresses of one sheared box run through LAMMPS (gran/series) and the suite, "

@@ -304,6 +304,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
   }
 
   // Dimensionless forms (compression positive P / (rho_p d^2 gamma^2)) and C2.
+  const double c2_factor = scene.effective_viscosity_factor();  // C2 = 2 a sigma_xz / (R gamma)
   const double density = scene.mass / (4.0 / 3.0 * std::numbers::pi * std::pow(scene.radius, 3));
   const double diameter = 2.0 * scene.radius;
   const double scale = density * diameter * diameter * scene.shear_rate * scene.shear_rate;
@@ -327,9 +328,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
                      {"pressure_streaming", part_pressure("streaming") / scale},
                      {"shear_stress_collisional", stress["collisional"]["xz"]["mean"].get<double>() / scale},
                      {"shear_stress_streaming", stress["streaming"]["xz"]["mean"].get<double>() / scale}};
-    // C2 = 2 a sigma_xz / (R gamma).
-    const double factor = scene.effective_viscosity_factor();
-    viscosity = {{"C2", factor * sxz}, {"standard_error", std::fabs(factor) * sxz_error}};
+    viscosity = {{"C2", c2_factor * sxz}, {"standard_error", std::fabs(c2_factor) * sxz_error}};
     anisotropy = {
         {"N1_over_p", (sxx - szz) / pressure}, {"N2_over_p", (szz - syy) / pressure}, {"stress_ratio", sxz / pressure}};
   }
@@ -348,7 +347,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
   };
   const nlohmann::json constitutive = {
       {"C1", combination([&](const Mat3& m) { return (m(2, 2) - m(0, 0)) / s0; })},
-      {"C2", combination([&](const Mat3& m) { return scene.effective_viscosity_factor() * m(0, 2); })},
+      {"C2", combination([&](const Mat3& m) { return c2_factor * m(0, 2); })},
       {"C3", combination([&](const Mat3& m) { return 2.0 * (m(0, 0) + m(2, 2) - 2.0 * m(1, 1)) / s0; })},
       {"C4", combination([&](const Mat3& m) { return 2.0 * m(1, 1) / s0; })},
       {"relaxation_time_times_strain_rate", scene.relaxation_time() * std::fabs(scene.shear_rate)}};
