@@ -19,7 +19,7 @@
 namespace shearbench {
 AosKernel::AosKernel(const KernelSetup& setup)
     : setup_(common::checked_setup(setup, name, max_threads)),
-      coefficients_(setup_),
+      law_(step_law(setup_.law, setup_.dt, setup_.scheme.update)),
       cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
       deferred_(setup_.threads),
       block_samples_(setup_.profile_bins),
@@ -241,7 +241,7 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
   constexpr ContactModel Model = F::model;
   constexpr ContactEvents Events = F::events;
   constexpr bool Sample = F::sampled;
-  const ContactUpdate<Model> update = coefficients_.of<Model>();
+  const pair::StepLaw<double> law = law_;
   const LeesEdwardsBox box = setup_.box;
   const double dt = setup_.dt;
   const double r0 = setup_.law.contact_distance;
@@ -320,29 +320,14 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       relative_velocity.z() = dv.z();
       const double approach = approach_increment(c.separation, r, relative_velocity, dt);
       if constexpr (Sample) c.r_squared = r;
-      if constexpr (Model == ContactModel::series && Events == ContactEvents::corrected) {
-        if (r >= r0) {  // released during this step
-          c.force = update.release_correction(e.force, approach, r, r0);
-          c.force_over_distance = c.force / r;
-          c.in_contact = 0;
-          continue;
-        }
-      }
-      const bool new_contact = !was_in_contact;
-      double f;
-      if constexpr (Model == ContactModel::series) {
-        f = update.template advance<Events>(new_contact ? 0.0 : e.force, approach, r0 - r, new_contact);
-      } else {
-        f = update(0.0, approach, r0 - r, new_contact);
-      }
-      e.force = f;
-      e.in_contact = 1;
-      c.force = f;
-      if constexpr (Model == ContactModel::series && Events == ContactEvents::corrected) {
-        if (new_contact) c.force += update.start_correction(approach, r0 - r);
-      }
-      c.force_over_distance = c.force / r;
-      c.in_contact = 1;
+      const bool in_contact = r < r0;  // else released during this step (corrected events)
+      const pair::PairStep<double> step =
+          pair::contact_step<Model, Events>(e.force, was_in_contact, in_contact, approach, r0 - r, r, law);
+      e.force = step.history;  // read next step only where in contact now
+      e.in_contact = in_contact ? 1 : 0;
+      c.force = step.applied;
+      c.force_over_distance = step.applied / r;
+      c.in_contact = e.in_contact;
     }
 
     // Pass 3, net forces in the fixed order: entries from the last down, so a

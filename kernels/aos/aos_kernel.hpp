@@ -35,7 +35,6 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "common/contact_coefficients.hpp"
 #include "common/block_samples.hpp"
 #include "common/lees_edwards_cells.hpp"
 #include "common/list_chassis.hpp"
@@ -159,7 +158,7 @@ class AosKernel : public common::ListChassis<AosKernel> {
   [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
 
   KernelSetup setup_;
-  common::ContactCoefficients coefficients_;
+  pair::StepLaw<double> law_;  // r0 and the contact laws' coefficients for dt (pair::contact_step)
   common::LeesEdwardsCells cells_;
   std::uint64_t step_ = 0;
 

@@ -37,7 +37,7 @@ void ColouredCellKernel::Particles::resize(std::size_t n) {
 
 ColouredCellKernel::ColouredCellKernel(const KernelSetup& setup)
     : setup_(common::checked_setup(setup, name, max_threads)),
-      coefficients_(setup_),
+      law_(step_law(setup_.law, setup_.dt, setup_.scheme.update)),
       grid_(setup.box, setup.law.contact_distance + setup.skin, 0),
       threads_(static_cast<std::size_t>(setup.threads)),
       block_samples_(setup_.profile_bins) {}
@@ -353,7 +353,7 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
                                         std::uint32_t count, double offset, UnitScratch& unit, ThreadScratch& scratch) {
   constexpr ContactModel Model = F::model;
   constexpr bool Sample = F::sampled;
-  const ContactUpdate<Model> update = contact_update<Model>();
+  const pair::StepLaw<double> law = law_;
   const LeesEdwardsBox box = setup_.box;
   const double dt = setup_.dt;
   const double r0 = setup_.law.contact_distance;
@@ -425,24 +425,16 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     const double before = previous_table.find_or(row, partner, previous_stamp, 0.0, known);
     if (r >= r0 && !known) continue;  // corrected events: beyond r0 and not released now
     const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
-    // The force of this kick: the contact law's (with history), plus the
-    // corrections of the corrected events (never added to the history).
-    double f;
-    if constexpr (Model == ContactModel::series) {
-      if (r >= r0) {  // corrected events: released during this step, a correction only
-        f = update.release_correction(before, approach, r, r0);
-      } else {
-        const double next = update.template advance<F::events>(before, approach, r0 - r, !known);
-        if (!next_table.append(row, partner, next, next_stamp)) unit.overflow.push_back({row, partner, next});
-        ++contacts;
-        f = next;
-        if (F::events == ContactEvents::corrected && !known) f += update.start_correction(approach, r0 - r);
+    const bool in_contact = r < r0;  // else released during this step (corrected events)
+    const pair::PairStep<double> step =
+        pair::contact_step<Model, F::events>(before, known, in_contact, approach, r0 - r, r, law);
+    if (in_contact) {
+      if (!next_table.append(row, partner, step.history, next_stamp)) {
+        unit.overflow.push_back({row, partner, step.history});
       }
-    } else {
-      f = update(before, approach, r0 - r, !known);
-      if (!next_table.append(row, partner, f, next_stamp)) unit.overflow.push_back({row, partner, f});
       ++contacts;
     }
+    const double f = step.applied;
     // f n on j, -f n on i, with n = d / r as the oracle forms it.
     const double pair_x = f * (dx / r), pair_y = f * (dy / r), pair_z = f * (dz / r);
     fx[i] -= pair_x;

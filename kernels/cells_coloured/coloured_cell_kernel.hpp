@@ -47,7 +47,7 @@
 // outside its block, and x needs no colouring. Every candidate pair carries the
 // exact image shift of its cell pair; candidates within r0 are then evaluated
 // with the shared minimum_image, image_relative_velocity, approach_increment
-// and ContactUpdate, as in the oracle, whichever particle of the pair comes
+// and pair::contact_step, as in the oracle, whichever particle of the pair comes
 // first (each of those steps is exact under negation of the separation).
 //
 // Scheduling (owner computes). At every rebuild each colour's bases, which
@@ -103,7 +103,6 @@
 #include "cells_coloured/coloured_grid.hpp"
 #include "cells_coloured/pair_history.hpp"
 #include "common/block_samples.hpp"
-#include "common/contact_coefficients.hpp"
 #include "common/phase_clock.hpp"
 #include "common/team_policy.hpp"
 
@@ -212,13 +211,8 @@ class ColouredCellKernel {
     return particles_.id.size() * static_cast<std::size_t>(thread) / static_cast<std::size_t>(threads);
   }
 
-  template <ContactModel Model>
-  [[nodiscard]] const ContactUpdate<Model>& contact_update() const noexcept {
-    return coefficients_.of<Model>();
-  }
-
   KernelSetup setup_;
-  common::ContactCoefficients coefficients_;  // of the run
+  pair::StepLaw<double> law_;  // r0 and the contact laws' coefficients for dt (pair::contact_step)
   cells_coloured::ColouredGrid grid_;
   std::uint64_t step_ = 0;
   std::uint64_t build_step_ = 0;  // step of the last rebuild

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/contact_coefficients.hpp"
 #include "common/contact_state.hpp"
 #include "common/setup_check.hpp"
 
@@ -122,14 +121,10 @@ PairConstants ListSystem::run_constants(const KernelSetup& setup) {
   k.inverse_side = 1.0 / setup.box.side;
   k.image_velocity = setup.box.image_velocity();
   k.dt = setup.dt;
-  k.contact_distance = setup.law.contact_distance;
-  k.contact_squared_bound = k.contact_distance * k.contact_distance * (1.0 + 1e-12);
-  k.contact_squared_sure = k.contact_distance * k.contact_distance * (1.0 - 1e-12);
-  const ContactCoefficients coefficients(setup);
-  k.decay = coefficients.series.decay;
-  k.gain = coefficients.series.gain;
-  k.stiffness = coefficients.parallel.stiffness;
-  k.damping_per_step = coefficients.parallel.damping_per_step;
+  const double r0 = setup.law.contact_distance;
+  k.contact_squared_bound = r0 * r0 * (1.0 + 1e-12);
+  k.contact_squared_sure = r0 * r0 * (1.0 - 1e-12);
+  k.law = step_law(setup.law, setup.dt, setup.scheme.update);
   return k;
 }
 
@@ -330,13 +325,8 @@ void ListSystem::build_rows(int thread, double offset) {
     double* __restrict r_squared = scratch.r_squared.data();
 #pragma GCC ivdep
     for (std::size_t m = above; m < candidates; ++m) {
-      // minimum_image, component by component (the same operations).
       double ddx = cx[m] - xi, ddy = cy[m] - yi, ddz = cz[m] - zi;
-      const double kz = std::nearbyint(ddz * inverse_side);
-      ddz -= kz * side;
-      ddx -= kz * offset;
-      ddx -= std::nearbyint(ddx * inverse_side) * side;
-      ddy -= std::nearbyint(ddy * inverse_side) * side;
+      (void)pair::minimum_image<true>(ddx, ddy, ddz, side, inverse_side, offset);
       r_squared[m] = ddx * ddx + ddy * ddy + ddz * ddz;
     }
     std::uint32_t found = 0;

@@ -19,8 +19,8 @@
 //
 // History. One double per list entry, parallel to the list: the pair's force f
 // at the last evaluation, or NaN when the pair was not in contact (a new contact
-// starts from f = 0 and counts only the approach after first touch, as in
-// ContactUpdate). A rebuild looks every new pair up by particle ids in the old
+// starts from f = 0 and counts only the approach after first touch:
+// pair::contact_step). A rebuild looks every new pair up by particle ids in the old
 // list (old_contacts.hpp), so neither the re-sort nor a change of which
 // particle owns the entry can lose or alter f.
 //
@@ -61,17 +61,11 @@ struct PairConstants {
   double offset = 0.0;          // Lees-Edwards x offset of the image above
   double image_velocity = 0.0;  // shear_rate * L
   double dt = 0.0;
-  double contact_distance = 0.0;  // r0
   // Pairs with r^2 at or above this cannot have r < r0 after rounding of the
   // sqrt; pairs below contact_squared_sure certainly have.
   double contact_squared_bound = 0.0;
   double contact_squared_sure = 0.0;
-  // Series model: f' = f decay + gain s (ContactUpdate<series>).
-  double decay = 0.0;
-  double gain = 0.0;
-  // Parallel model: f = stiffness delta + damping_per_step s (ContactUpdate<parallel>).
-  double stiffness = 0.0;
-  double damping_per_step = 0.0;
+  pair::StepLaw<double> law{};  // r0 and both contact laws' coefficients (pair::contact_step)
 };
 
 // Read-only particle arrays in storage order.

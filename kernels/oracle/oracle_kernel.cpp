@@ -12,7 +12,8 @@
 
 namespace shearbench {
 
-OracleKernel::OracleKernel(const KernelSetup& setup) : setup_(setup), coefficients_(setup) {}
+OracleKernel::OracleKernel(const KernelSetup& setup)
+    : setup_(setup), law_(step_law(setup.law, setup.dt, setup.scheme.update)) {}
 
 void OracleKernel::load(const SystemState& state) {
   const std::size_t n = state.size();
@@ -79,8 +80,7 @@ template <class Features>
 void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
   constexpr ContactEvents Events = Features::events;
   const double r0 = setup_.law.contact_distance;
-  const ContactUpdate<ContactModel::series> series = coefficients_.series;
-  const ContactUpdate<ContactModel::parallel> parallel = coefficients_.parallel;
+  const pair::StepLaw<double> law = law_;
   std::map<PairKey, double> next_history;
   std::fill(force_.begin(), force_.end(), Vec3::Zero());
   for (const PairKey& key : neighbours_) {
@@ -88,26 +88,16 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
     const Separation sep = nearest_image<Features::sheared>(setup_.box, offset, position_[j] - position_[i]);
     const double r = sep.vector.norm();
     const auto previous = history_.find(key);
-    const bool new_contact = previous == history_.end();
-    if (r >= r0 && (Events != ContactEvents::corrected || new_contact)) continue;
+    const bool known = previous != history_.end();
+    if (r >= r0 && (Events != ContactEvents::corrected || !known)) continue;
     const Vec3 dv = relative_velocity<Features::sheared>(setup_.box, velocity_[i], velocity_[j], sep.image_z);
     const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
     const Vec3 normal = sep.vector / r;
-    double applied;
-    if (r >= r0) {  // corrected events: released during this step
-      applied = series.release_correction(previous->second, approach, r, r0);
-    } else {
-      double force;
-      if constexpr (Features::model == ContactModel::series) {
-        force = series.advance<Events>(new_contact ? 0.0 : previous->second, approach, r0 - r, new_contact);
-        applied = force;
-        if (Events == ContactEvents::corrected && new_contact) applied += series.start_correction(approach, r0 - r);
-      } else {
-        force = parallel(0.0, approach, r0 - r, new_contact);
-        applied = force;
-      }
-      next_history.emplace_hint(next_history.end(), key, force);
-    }
+    const bool in_contact = r < r0;  // else released during this step (corrected events)
+    const pair::PairStep<double> step = pair::contact_step<Features::model, Events>(
+        known ? previous->second : 0.0, known, in_contact, approach, r0 - r, r, law);
+    if (in_contact) next_history.emplace_hint(next_history.end(), key, step.history);
+    const double applied = step.applied;
     force_[i] -= applied * normal;
     force_[j] += applied * normal;
     if constexpr (Features::sampled) add_contact_sample(*sample, sep.vector, r, applied);

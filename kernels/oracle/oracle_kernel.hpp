@@ -17,8 +17,6 @@
 
 #include <shearbench/kernels/kernel.hpp>
 
-#include "common/contact_coefficients.hpp"
-
 namespace shearbench {
 
 class OracleKernel {
@@ -48,7 +46,7 @@ class OracleKernel {
   [[nodiscard]] bool neighbours_may_be_stale() const;
 
   KernelSetup setup_;
-  common::ContactCoefficients coefficients_;
+  pair::StepLaw<double> law_;  // r0 and the contact laws' coefficients for dt (pair::contact_step)
   std::uint64_t step_ = 0;
   std::vector<Vec3> position_;
   std::vector<Vec3> velocity_;  // at step - 1/2

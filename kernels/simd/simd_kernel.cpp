@@ -240,17 +240,6 @@ SHEARBENCH_SIMD_INLINE std::uint32_t separation_batch(const PairConstants& k, co
   return count + static_cast<std::uint32_t>(std::popcount(bits));
 }
 
-template <class Real>
-struct RealConstants {
-  Real contact_distance, decay, gain, stiffness, damping_per_step;
-  explicit RealConstants(const PairConstants& k)
-      : contact_distance(static_cast<Real>(k.contact_distance)),
-        decay(static_cast<Real>(k.decay)),
-        gain(static_cast<Real>(k.gain)),
-        stiffness(static_cast<Real>(k.stiffness)),
-        damping_per_step(static_cast<Real>(k.damping_per_step)) {}
-};
-
 // A mask of V's lanes from a mask of the same number of doubles.
 template <class V, class M>
 SHEARBENCH_SIMD_INLINE typename V::mask_type as_mask(const M& mask) {
@@ -265,11 +254,11 @@ SHEARBENCH_SIMD_INLINE typename V::mask_type as_mask(const M& mask) {
 
 // Pass 2 for the V::size() packed candidates from m (the first `lanes` real):
 // image_relative_velocity (without shear v_j - v_i), approach_increment, the
-// contact law with history (ContactUpdate) and f n, lane-wise the oracle's
+// pair step (pair::contact_step) and f n, lane-wise the oracle's
 // operations in Real.
 template <ContactModel Model, ContactEvents Events, bool Sheared, class V>
 SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
-                                                   const RealConstants<typename V::value_type>& kr,
+                                                   const pair::StepLaw<typename V::value_type>& law,
                                                    const ParticleView& p, double* history, SweepScratch& s,
                                                    std::uint32_t m, std::uint32_t lanes) {
   using Real = typename V::value_type;
@@ -292,17 +281,17 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   V overlap;
   if constexpr (std::is_same_v<Real, double>) {
     r = stdx::sqrt(r_squared);
-    in_contact_d = r < k.contact_distance;
-    overlap = kr.contact_distance - r;
+    in_contact_d = r < k.law.contact_distance;
+    overlap = law.contact_distance - r;
   } else {
     in_contact_d = r_squared < k.contact_squared_sure;
     const auto near_r0 = !in_contact_d && r_squared < k.contact_squared_bound;
-    if (stdx::any_of(near_r0)) in_contact_d = stdx::sqrt(r_squared) < k.contact_distance;
+    if (stdx::any_of(near_r0)) in_contact_d = stdx::sqrt(r_squared) < k.law.contact_distance;
     r = stdx::sqrt(stdx::static_simd_cast<V>(r_squared));
     // r0 - r = (r0^2 - r^2) / (r0 + r): float's relative precision even for a
     // tiny overlap, which a float difference of two near-equal r would lose.
-    const D squared_overlap = k.contact_distance * k.contact_distance - r_squared;
-    overlap = stdx::static_simd_cast<V>(squared_overlap) / (kr.contact_distance + r);
+    const D squared_overlap = k.law.contact_distance * k.law.contact_distance - r_squared;
+    overlap = stdx::static_simd_cast<V>(squared_overlap) / (law.contact_distance + r);
   }
   const auto in_contact = as_mask<V>(in_contact_d);
 
@@ -316,32 +305,17 @@ SHEARBENCH_SIMD_INLINE std::uint32_t contact_batch(const PairConstants& k,
   const V approach = pair::approach_from(stdx::static_simd_cast<V>(drift.closing), r_old, r);
   const V dx = stdx::static_simd_cast<V>(sx), dy = stdx::static_simd_cast<V>(sy), dz = stdx::static_simd_cast<V>(sz);
 
-  V force;
-  V applied;
-  if constexpr (Model == ContactModel::series) {
-    const V previous = stdx::static_simd_cast<V>(gather<D>(history, slots));
-    const auto new_contact = stdx::isnan(previous);
-    const V known = pair::select(new_contact, V(Real(0)), previous);
-    force = pair::series_force<Events>(known, approach, overlap, new_contact, kr.decay, kr.gain);
-    applied = force;
-    stdx::where(!in_contact, applied) = Real(0);
-    if constexpr (Events == ContactEvents::corrected) {
-      const V start = pair::select(new_contact, pair::start_correction(approach, overlap, kr.stiffness), V(Real(0)));
-      // For a known contact, force is what f would have become over the step.
-      const V release = pair::release_correction(known, force, approach, r, kr.contact_distance);
-      applied += start;
-      stdx::where(!in_contact, applied) = release;
-    }
-  } else {
-    force = pair::parallel_force(approach, overlap, kr.stiffness, kr.damping_per_step);
-    applied = force;
-    stdx::where(!in_contact, applied) = Real(0);
-  }
+  // NaN history: not in contact at the start of the step (the parallel law keeps none).
+  V previous(Real(0));
+  if constexpr (Model == ContactModel::series) previous = stdx::static_simd_cast<V>(gather<D>(history, slots));
+  const pair::PairStep<V> step =
+      pair::contact_step<Model, Events>(previous, !stdx::isnan(previous), in_contact, approach, overlap, r, law);
+  const V applied = step.applied;
   const V force_over_distance = applied / r;
   stdx::static_simd_cast<D>(force_over_distance * dx).copy_to(s.pair_force_x.data() + m, stdx::element_aligned);
   stdx::static_simd_cast<D>(force_over_distance * dy).copy_to(s.pair_force_y.data() + m, stdx::element_aligned);
   stdx::static_simd_cast<D>(force_over_distance * dz).copy_to(s.pair_force_z.data() + m, stdx::element_aligned);
-  D new_history = stdx::static_simd_cast<D>(force);
+  D new_history = stdx::static_simd_cast<D>(step.history);
   stdx::where(!in_contact_d, new_history) = kNotInContact;
   for (std::uint32_t l = 0; l < lanes; ++l) history[slots[l]] = new_history[l];
   return static_cast<std::uint32_t>(stdx::popcount(in_contact_d));  // padded lanes are out of contact
@@ -384,16 +358,16 @@ template <ContactModel Model, ContactEvents Events, bool Sheared, bool Sample>
     s.kept[m] = 0;
     s.row[m] = 0;
     s.partner[m] = 0;
-    s.separation_x[m] = 2.0 * k.contact_distance;
+    s.separation_x[m] = 2.0 * k.law.contact_distance;
     s.separation_y[m] = 0.0;
     s.separation_z[m] = 0.0;
-    s.r_squared[m] = 4.0 * k.contact_distance * k.contact_distance;
+    s.r_squared[m] = 4.0 * k.law.contact_distance * k.law.contact_distance;
     if constexpr (Sheared) s.image_z[m] = 0.0;
   }
-  const RealConstants<Real> kr(k);
+  const pair::StepLaw<Real> law = k.law.as<Real>();
   std::uint32_t contacts = 0;
   for (std::uint32_t m = 0; m < count; m += kRealLanes) {
-    contacts += contact_batch<Model, Events, Sheared, V>(k, kr, p, history, s, m, std::min(kRealLanes, count - m));
+    contacts += contact_batch<Model, Events, Sheared, V>(k, law, p, history, s, m, std::min(kRealLanes, count - m));
   }
   s.contacts = contacts;
   return count;

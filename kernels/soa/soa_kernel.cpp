@@ -83,8 +83,9 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
   std::uint32_t* __restrict kept_row = s.row.data();
   std::uint32_t* __restrict kept_partner = s.partner.data();
   std::uint32_t contacts = 0;
-  const double image_velocity = k.image_velocity, dt = k.dt, r0 = k.contact_distance;
-  const double decay = k.decay, gain = k.gain, stiffness = k.stiffness, damping = k.damping_per_step;
+  const double image_velocity = k.image_velocity, dt = k.dt;
+  const pair::StepLaw<double> law = k.law;
+  const double r0 = law.contact_distance;
 #pragma GCC ivdep
   for (std::uint32_t m = 0; m < count; ++m) {
     const std::uint32_t q = kept[m];
@@ -100,24 +101,13 @@ std::uint32_t AutoVectorisedPairs::evaluate(const PairConstants& k, const Partic
     const double approach = pair::approach_increment(sx, sy, sz, wx, wy, wz, dt, r);
     const double overlap = r0 - r;
     const bool in_contact = r < r0;  // else released, or r^2 within rounding of r0^2
-    double force, applied;
-    if constexpr (Model == ContactModel::series) {
-      const double previous = history[q];
-      const bool new_contact = std::isnan(previous);  // not in contact before
-      force = pair::series_force<Events>(new_contact ? 0.0 : previous, approach, overlap, new_contact, decay, gain);
-      applied = in_contact ? force : 0.0;
-      if constexpr (Events == ContactEvents::corrected) {
-        const double start = pair::start_correction(approach, overlap, stiffness);
-        // For a known contact, force is what f would have become over the step.
-        const double release = pair::release_correction(previous, force, approach, r, r0);
-        applied = in_contact ? force + (new_contact ? start : 0.0) : (new_contact ? 0.0 : release);
-      }
-    } else {
-      force = pair::parallel_force(approach, overlap, stiffness, damping);
-      applied = in_contact ? force : 0.0;
-    }
+    // NaN history: not in contact at the start of the step.
+    const double previous = history[q];
+    const pair::PairStep<double> step =
+        pair::contact_step<Model, Events>(previous, !std::isnan(previous), in_contact, approach, overlap, r, law);
+    const double applied = step.applied;
     contacts += in_contact ? 1u : 0u;
-    history[q] = in_contact ? force : kNotInContact;
+    history[q] = in_contact ? step.history : kNotInContact;
     const double force_over_distance = applied / r;
     fx[m] = force_over_distance * sx;
     fy[m] = force_over_distance * sy;

@@ -13,8 +13,9 @@
 //      with history, f n (vectorised, masked where r >= r0);
 //   4. net forces in the fixed order (scalar; ListSystem::accumulate_sweep).
 // The arithmetic of each pair is the oracle's (minimum_image,
-// image_relative_velocity, approach_increment, ContactUpdate), operation for
-// operation, so contacts and forces match it to round-off in the net-force sums.
+// image_relative_velocity, approach_increment, pair::contact_step), operation
+// for operation, so contacts and forces match it to round-off (the compiler's
+// choice of fused multiply-adds, and the net-force sums).
 
 #include <string_view>
 

@@ -284,14 +284,8 @@ template <bool Series, ContactEvents Events>
 void SeriesGranularPair::evaluate(bool advance_history) {
   constexpr ContactModel model = Series ? ContactModel::series : ContactModel::parallel;
   const double dt = update->dt;
-  const ContactLaw law{stiffness_, dashpot_, 0.0};
-  const ContactUpdate<model> contact_update = [&] {
-    if constexpr (Series) {
-      return ContactUpdate<model>(law, dt, scheme_.update);
-    } else {
-      return ContactUpdate<model>(law, dt);
-    }
-  }();
+  // r0 differs between pairs (radii and coating): set per pair below.
+  pair::StepLaw<double> law = step_law(ContactLaw{stiffness_, dashpot_, 0.0}, dt, scheme_.update);
   // With corrected events a pair in contact last step is evaluated beyond r0
   // too: it was released during this step, and its release correction acts.
   constexpr bool kReleases = Events == ContactEvents::corrected;
@@ -326,20 +320,11 @@ void SeriesGranularPair::evaluate(bool advance_history) {
       if (advance_history) {
         const Vec3 dv(v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]);
         const double approach = approach_increment(d, r, dv, dt);
-        if constexpr (Series) {
-          if (r >= r0) {  // released during this step: the correction only, no history
-            applied = contact_update.release_correction(previous, approach, r, r0);
-          } else {
-            contact_force = contact_update.template advance<Events>(known ? previous : 0.0, approach, r0 - r, !known);
-            applied = contact_force;
-            if (Events == ContactEvents::corrected && !known) {
-              applied += contact_update.start_correction(approach, r0 - r);
-            }
-          }
-        } else {
-          contact_force = contact_update(known ? previous : 0.0, approach, r0 - r, !known);
-          applied = contact_force;
-        }
+        law.contact_distance = r0;
+        const pair::PairStep<double> step =
+            pair::contact_step<model, Events>(previous, known, r < r0, approach, r0 - r, r, law);
+        contact_force = step.history;
+        applied = step.applied;
       } else {
         if (!known) continue;
         contact_force = previous;

@@ -17,19 +17,11 @@
 #include <string>
 #include <string_view>
 
+#include <shearbench/physics/contact_model.hpp>
 #include <shearbench/physics/contact_scheme.hpp>
 #include <shearbench/physics/pair_update.hpp>
 
 namespace shearbench {
-
-enum class ContactModel {
-  series,    // spring and dashpot in series (Maxwell): df/dt = K v_n - f/T_r
-  parallel,  // spring and dashpot in parallel (Kelvin-Voigt): f = K delta + R v_n
-};
-
-[[nodiscard]] constexpr std::string_view to_string(ContactModel model) noexcept {
-  return model == ContactModel::series ? "series" : "parallel";
-}
 
 struct ContactLaw {
   double stiffness = 1.0;         // K, spring constant [m / T_n^2]
@@ -97,28 +89,6 @@ struct ContactUpdate<ContactModel::series> {
   [[nodiscard]] double operator()(double force, double approach, double overlap, bool new_contact) const noexcept {
     return advance<ContactEvents::touch>(force, approach, overlap, new_contact);
   }
-
-  // Corrected events, first touch (reference/PHYSICS.md section 5.1). The pair
-  // touched a fraction phi = overlap/s of the step ago with f rising at K v_n
-  // from 0; the kicks missed K s (phi - 1/2)^2 / 2 = K (overlap - s/2)^2 / (2 s)
-  // of the impulse over dt, added to the force of this kick (not to the
-  // history). Zero unless the pair closed during the step.
-  [[nodiscard]] double start_correction(double approach, double overlap) const noexcept {
-    return pair::start_correction(approach, overlap, stiffness);
-  }
-
-  // Corrected events, release (reference/PHYSICS.md section 5.2). The pair was
-  // in contact at t_n with force `previous` and is beyond r0 at t_{n+1}: it
-  // crossed r0 a fraction theta = (r0 - r_n) / (r_{n+1} - r_n) into the step
-  // (r_n = r + s, s < 0). With f linear through t_n, slope f' dt = (what f would
-  // have become over the step) - previous, the impulse over [t_n - dt/2,
-  // t_n + theta dt] exceeds the kick's previous dt by previous (theta - 1/2) dt
-  // + f' dt^2 (theta^2 - 1/4)/2; that, over dt, is this force, applied at the
-  // next kick. Zero when the pair was not separating.
-  [[nodiscard]] double release_correction(double previous, double approach, double r,
-                                          double contact_distance) const noexcept {
-    return pair::release_correction(previous, advance(previous, approach, 0.0, false), approach, r, contact_distance);
-  }
 };
 
 // Parallel model: f = K delta + R v_n with v_n the mean approach rate over the
@@ -136,6 +106,13 @@ struct ContactUpdate<ContactModel::parallel> {
     return pair::parallel_force(approach, overlap, stiffness, damping_per_step);
   }
 };
+
+// The coefficients of pair::contact_step for a run of step dt, both laws'.
+[[nodiscard]] inline pair::StepLaw<double> step_law(const ContactLaw& law, double dt, ForceUpdate update) noexcept {
+  const ContactUpdate<ContactModel::series> series(law, dt, update);
+  const ContactUpdate<ContactModel::parallel> parallel(law, dt);
+  return {law.contact_distance, series.decay, series.gain, law.stiffness, parallel.damping_per_step};
+}
 
 // Refuses a scheme the model or the step cannot use: the event and update
 // choices apply to the series law only (the parallel law has no force history

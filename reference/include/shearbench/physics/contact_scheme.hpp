@@ -19,7 +19,7 @@
 //   - corrected: touch, plus impulse corrections at first touch and at release
 //                that make both events second order (reference/PHYSICS.md
 //                sections 5.1 and 5.2; start_correction and release_correction
-//                in contact_law.hpp).
+//                in pair_update.hpp).
 //
 // Units: see units.hpp.
 

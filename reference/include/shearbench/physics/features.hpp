@@ -4,8 +4,6 @@
 // does no Lees-Edwards image work in its pair loop. Lengths in units of a,
 // velocities in a / T_n (physics/units.hpp).
 
-#include <cmath>
-
 #include <shearbench/physics/lees_edwards.hpp>
 
 namespace shearbench {
@@ -16,9 +14,8 @@ template <bool Sheared>
   if constexpr (Sheared) {
     return minimum_image(box, offset, d);
   } else {
-    const double inv_side = 1.0 / box.side;
     Vec3 e = d;
-    for (int k = 0; k < 3; ++k) e[k] -= std::nearbyint(e[k] * inv_side) * box.side;
+    (void)pair::minimum_image<false>(e.x(), e.y(), e.z(), box.side, 1.0 / box.side, 0.0);
     return {e, 0};
   }
 }

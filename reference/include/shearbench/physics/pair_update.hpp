@@ -18,8 +18,10 @@
 // kernels; see the kernels' README).
 //
 // A new contact event or contact law is written here (and given a name in
-// contact_scheme.hpp); ContactUpdate (contact_law.hpp) and the kernels' pair
-// loops call these functions.
+// contact_scheme.hpp). Every pair loop (the oracle's, the kernels' and the
+// LAMMPS pair style's) calls contact_step, which decides what a new, a known
+// and a released pair keep and apply; ContactUpdate (contact_law.hpp) calls
+// the contact laws for the binary collisions and the tests.
 
 #include <cmath>
 #include <type_traits>
@@ -29,6 +31,7 @@
 #define SHEARBENCH_PAIR_UPDATE_LANES 1
 #endif
 
+#include <shearbench/physics/contact_model.hpp>
 #include <shearbench/physics/contact_scheme.hpp>
 
 // Always inlined: the simd kernels' batch functions are always_inline, and a
@@ -183,9 +186,11 @@ template <class T>
 
 // ---- Event corrections of the `corrected` events (reference/PHYSICS.md section 5) ----
 
-// First touch (section 5.1): K (min(delta, s) - s/2)^2 / (2 s), added to the
-// force of the kick of a new contact (not to its history); 0 unless the pair
-// closed during the step.
+// First touch (section 5.1). The pair touched a fraction phi = delta/s of the
+// step ago (at most the whole step) with f rising at K v_n from 0; the kicks
+// missed K s (phi - 1/2)^2 / 2 = K (min(delta, s) - s/2)^2 / (2 s) of the
+// impulse over dt, added to the force of the kick of a new contact (not to its
+// history). 0 unless the pair closed during the step.
 template <class T>
 [[nodiscard]] SHEARBENCH_PAIR_INLINE T start_correction(const T& approach, const T& overlap,
                                                         Coefficient<T> stiffness) noexcept {
@@ -194,12 +199,15 @@ template <class T>
   return select(approach > Real(0), T(stiffness * late * late / (Real(2) * approach)), T(Real(0)));
 }
 
-// Release (section 5.2) of a pair in contact at the start of the step with
-// force `previous` and beyond r0 at its end: previous (theta - 1/2) + (f' dt)
-// (theta^2 - 1/4) / 2, theta = (r0 - r - s) / (-s) clamped to [0, 1], with
-// f' dt = advanced - previous, `advanced` the force the law would have reached
-// over the step (series_force of the known contact). 0 unless the pair was
-// separating.
+// Release (section 5.2) of a pair in contact at t_n with force `previous` and
+// beyond r0 at t_{n+1}: it crossed r0 a fraction theta = (r0 - r_n) /
+// (r_{n+1} - r_n) = (r0 - r - s) / (-s) into the step (r_n = r + s, s < 0),
+// clamped to [0, 1]. With f linear through t_n, slope f' dt = advanced -
+// previous (`advanced` the force the law would have reached over the step:
+// series_force of the known contact), the impulse over [t_n - dt/2, t_n +
+// theta dt] exceeds the kick's previous dt by previous (theta - 1/2) dt + f'
+// dt^2 (theta^2 - 1/4) / 2; that, over dt, is this force, applied at the next
+// kick. 0 unless the pair was separating.
 template <class T>
 [[nodiscard]] SHEARBENCH_PAIR_INLINE T release_correction(const T& previous, const T& advanced, const T& approach,
                                                           const T& r, Coefficient<T> contact_distance) noexcept {
@@ -208,6 +216,69 @@ template <class T>
   const T slope_step = advanced - previous;
   return select(approach < Real(0),
                 T(previous * (theta - Real(0.5)) + Real(0.5) * slope_step * (theta * theta - Real(0.25))), T(Real(0)));
+}
+
+// ---- The pair step ----
+
+// The coefficients of both contact laws for one step, fixed for a run
+// (step_law in contact_law.hpp computes them), in the precision of the
+// arithmetic: double, or float for the float kernels.
+template <class Real>
+struct StepLaw {
+  Real contact_distance;  // r0 [a]
+  Real decay;             // series: f' = f decay + gain s
+  Real gain;              // [m / T_n^2]
+  Real stiffness;         // K [m / T_n^2]: the parallel spring, the series law's slope at first touch
+  Real damping_per_step;  // parallel: R / dt [m / T_n^2]
+
+  template <class To>
+  [[nodiscard]] constexpr StepLaw<To> as() const noexcept {
+    return {static_cast<To>(contact_distance), static_cast<To>(decay), static_cast<To>(gain),
+            static_cast<To>(stiffness), static_cast<To>(damping_per_step)};
+  }
+};
+
+// What a pair does over one step.
+template <class T>
+struct PairStep {
+  T history;  // the force it carries into the next step; used only where in contact now
+  T applied;  // the force of this step's kick, +applied n on j and -applied n on i
+};
+
+// The step of one pair that was in contact at the start of the step (`known`,
+// with force `previous`) or is within r0 at its end (`in_contact`, overlap
+// delta = r0 - r), with approach s over the step:
+// - in contact now, new:   history = the law's force from 0 (from first touch,
+//                          unless the events are `step`); applied = history,
+//                          plus the start correction with corrected events;
+// - in contact now, known: history = applied = the law's force from previous;
+// - released (known, not in contact now): applied = the release correction
+//                          with corrected events, else 0; history unused;
+// - neither: applied = 0 (a pair a loop keeps as a candidate without contact).
+// `previous` is not read where the pair is new (it may be NaN or stale there).
+template <ContactModel Model, ContactEvents Events, class T, class Mask>
+[[nodiscard]] SHEARBENCH_PAIR_INLINE PairStep<T> contact_step(const T& previous, const Mask& known,
+                                                              const Mask& in_contact, const T& approach,
+                                                              const T& overlap, const T& r,
+                                                              const StepLaw<scalar_t<T>>& law) noexcept {
+  using Real = scalar_t<T>;
+  const T zero(Real(0));
+  if constexpr (Model == ContactModel::parallel) {
+    const T force = parallel_force<T>(approach, overlap, law.stiffness, law.damping_per_step);
+    return {force, select(in_contact, force, zero)};
+  } else {
+    const Mask new_contact = !known;
+    // For a known contact, what f would have become over the step.
+    const T force =
+        series_force<Events>(select(known, previous, zero), approach, overlap, new_contact, T(law.decay), T(law.gain));
+    if constexpr (Events == ContactEvents::corrected) {
+      const T start = select(new_contact, start_correction<T>(approach, overlap, law.stiffness), zero);
+      const T release = select(known, release_correction<T>(previous, force, approach, r, law.contact_distance), zero);
+      return {force, select(in_contact, T(force + start), release)};
+    } else {
+      return {force, select(in_contact, force, zero)};
+    }
+  }
 }
 
 }  // namespace shearbench::pair

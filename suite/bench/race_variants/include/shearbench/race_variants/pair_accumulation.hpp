@@ -7,8 +7,8 @@
 // Units: physics/units.hpp.
 //
 // Every variant evaluates each pair with the same arithmetic (the shared
-// minimum_image, image_relative_velocity, approach_increment, ContactUpdate of
-// the series model), writes the pair's new f to its own slot, and sums the
+// minimum_image, image_relative_velocity, approach_increment, the pair step
+// pair::contact_step of the series model), writes the pair's new f to its own slot, and sums the
 // pair force f n into the net forces:
 //
 //  - owner_deferred: the suite's scheme (aos, soa, simd). Each thread owns a
@@ -134,9 +134,9 @@ struct PassResult {
 // velocity and approach_increment are exact under negation of the separation.
 struct PairForce {
   const ContactScene& scene;
-  ContactUpdate<ContactModel::series> update;
+  pair::StepLaw<double> law;
 
-  explicit PairForce(const ContactScene& s) : scene(s), update(s.law, s.dt) {}
+  explicit PairForce(const ContactScene& s) : scene(s), law(step_law(s.law, s.dt, ForceUpdate::exponential)) {}
 
   [[nodiscard]] Vec3 operator()(std::uint32_t i, std::uint32_t j, double before, double& after) const noexcept {
     const Separation sep = minimum_image(scene.box, scene.offset, scene.position[j] - scene.position[i]);
@@ -144,7 +144,10 @@ struct PairForce {
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const Vec3 dv = image_relative_velocity(scene.box, scene.velocity[i], scene.velocity[j], sep.image_z);
     const double approach = approach_increment(sep.vector, r, dv, scene.dt);
-    after = update(before, approach, scene.law.contact_distance - r, false);
+    // Every listed pair is a known contact and stays in contact.
+    after = pair::contact_step<ContactModel::series, ContactEvents::touch>(before, true, true, approach,
+                                                                           law.contact_distance - r, r, law)
+                .history;
     const double over_r = after / r;
     return Vec3(over_r * dx, over_r * dy, over_r * dz);
   }
