@@ -26,12 +26,12 @@ struct CompleteLayout {
   [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int) const { return lengths; }
   void resize_entries(std::size_t) {}
   void join_entries(int, std::size_t) {}
-  void finish_rebuild(std::uint64_t) {}
+  void finish_rebuild() {}
   std::vector<std::uint32_t> lengths;
 };
 
 struct WithoutFinish : CompleteLayout {
-  void finish_rebuild() = delete;  // hides the base's: no finish_rebuild(step)
+  void finish_rebuild(int) = delete;  // hides the base's: no finish_rebuild()
 };
 
 struct RowLengthsByValue : CompleteLayout {

@@ -18,28 +18,8 @@
 
 namespace shearbench {
 AosKernel::AosKernel(const KernelSetup& setup)
-    : setup_(common::checked_setup(setup, name, max_threads)),
-      law_(step_law(setup_.law, setup_.dt, setup_.scheme.update)),
-      cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
-      deferred_(setup_.threads),
-      block_samples_(setup_.profile_bins),
-      ranges_(setup_.threads),
-      range_results_(setup_.threads) {
-  const auto t = static_cast<std::size_t>(setup_.threads);
-  scratch_.resize(t);
-}
-
-void AosKernel::split_ranges() {
-  // Whole blocks per thread, so that every sampling block has one owner, and
-  // about equal work: a list entry costs about twice a particle's kick and drift.
-  // Any split gives the same results (see the header); only the speed differs.
-  const std::size_t n = particles_.size();
-  auto cost_before = [&](std::size_t block) {
-    const std::size_t i = std::min(block * kBlock, n);
-    return static_cast<double>(row_start_.empty() ? 0 : row_start_[i]) + 0.5 * static_cast<double>(i);
-  };
-  const double total = cost_before(common::OwnerRanges::blocks(n));
-  ranges_.split_by_work(n, cost_before, [&](int t) { return total * t / setup_.threads; });
+    : ListChassis(setup, name, max_threads), law_(step_law(setup_.law, setup_.dt, setup_.scheme.update)) {
+  scratch_.resize(static_cast<std::size_t>(setup_.threads));
 }
 
 void AosKernel::load(const SystemState& state) {
@@ -58,7 +38,7 @@ void AosKernel::load(const SystemState& state) {
   block_samples_.resize(n);
   row_start_.clear();
   cell_members_.resize(n);
-  split_ranges();
+  split_.by_particles(n);
   if (common::continues_list(state.continuation, name, n)) {
     load_continuation(state);
     return;
@@ -193,16 +173,13 @@ void AosKernel::join_entries(int thread, std::size_t first_entry) {
   }
 }
 
-void AosKernel::finish_rebuild(std::uint64_t step) {
+void AosKernel::finish_rebuild() {
   // Pair-loop scratch for the widest sweep of rows.
   const std::size_t widest = common::widest_sweep(row_start_, kSweep);
   for (Scratch& s : scratch_) {
     if (s.candidates.size() < widest + 1) s.candidates.resize(widest + 1);
     if (s.kept_slots.size() < widest + 1) s.kept_slots.resize(widest + 1);
   }
-  split_ranges();
-  build_step_ = step;
-  ++counters_.rebuilds;
 }
 
 double AosKernel::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
@@ -345,7 +322,7 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
         force[j] += pair_force;
       } else {
         // Partner owned by a higher thread: deferred (only when threads > 1).
-        deferred_.defer(ranges_, thread, j, pair_force.x(), pair_force.y(), pair_force.z());
+        deferred_.defer(split_.ranges(), thread, j, pair_force.x(), pair_force.y(), pair_force.z());
       }
       if constexpr (Sample) {
         // Pairs out of contact add nothing, except a release correction.

@@ -63,9 +63,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
   // forces) without kick, drift, wrap or list rebuild: the list is valid there,
   // because the last step or load() checked it at these positions.
   void evaluate_forces();
-  [[nodiscard]] KernelCounters counters() const { return counters_; }
-  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
-  [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  private:
   // One cache line: what the pair loop reads of a partner, plus what the kick
@@ -104,9 +101,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
     std::vector<std::uint32_t> row_length;  // rebuild: entries per row
   };
 
-  static constexpr std::size_t kBlock = common::OwnerRanges::kBlock;  // particles per thread-range and sampling block
-  static constexpr std::size_t kSweep = 64;                           // rows per pass of the pair loop; divides kBlock
-
   // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
   // (step_features.hpp): an unsheared box's pair loop has no Lees-Edwards
   // image work.
@@ -124,9 +118,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
   void apply_deferred(int thread);
   void sample_particles(int thread);
 
-  // The chassis reads the kernel's state (list_chassis.hpp).
-  friend class common::ListChassis<AosKernel>;
-
  public:
   // The layout's parts of a rebuild (common::ChassisLayout, list_chassis.hpp):
   // public for the concept's check; only the chassis calls them. ListChassis
@@ -142,7 +133,7 @@ class AosKernel : public common::ListChassis<AosKernel> {
   }
   void resize_entries(std::size_t entries) { neighbours_.resize(entries); }
   void join_entries(int thread, std::size_t first_entry);
-  void finish_rebuild(std::uint64_t step);
+  void finish_rebuild();
 
  private:
   // load() of a state this kernel saved: the storage order, list and build
@@ -152,39 +143,21 @@ class AosKernel : public common::ListChassis<AosKernel> {
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
 
-  // Thread t owns particles and rows [range_begin(t), range_end(t)).
-  void split_ranges();
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return ranges_.begin(thread); }
-  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
-
-  KernelSetup setup_;
   pair::StepLaw<double> law_;  // r0 and the contact laws' coefficients for dt (pair::contact_step)
-  common::LeesEdwardsCells cells_;
-  std::uint64_t step_ = 0;
 
   std::vector<Particle> particles_;           // storage order
   std::vector<Vec3> force_;                   // net contact force at step
   std::vector<Vec3> nonaffine_displacement_;  // since the last build
   std::vector<Vec3> build_position_;          // at the last build (for save(): a resume rebuilds from it)
 
-  std::vector<std::uint32_t> row_start_;  // CSR over storage index, size N + 1
-  std::vector<Neighbour> neighbours_;
-  std::vector<std::uint32_t> entry_row_;  // the row (storage index) of each entry
-  std::uint64_t build_step_ = 0;
+  std::vector<Neighbour> neighbours_;  // the list's entries, by the chassis's row starts
 
   // Scratch reused between rebuilds and steps.
   // Storage slots in cell order: since every rebuild sorts, slot k itself (the
   // list build reads it through this table, as when sorting was optional).
   std::vector<std::uint32_t> cell_members_;
   std::vector<Particle> sorted_;  // the particles before the move into cell order
-  common::DeferredForces deferred_;
-  common::BlockSamples block_samples_;
-  common::OwnerRanges ranges_;
   std::vector<Scratch> scratch_;  // per thread
-  common::RangeResults range_results_;
-
-  KernelCounters counters_;
-  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 };
 
 static_assert(ContactKernel<AosKernel>);

@@ -19,19 +19,19 @@
 //   4 size:   one thread: where each range's entries start, the list's size;
 //   5 join:   the range's row starts, entry rows and entries, and its
 //             particles' build references;
-//   6 finish: one thread: the split of the next ranges, the pair loop's
-//             scratch.
+//   6 finish: one thread: the pair loop's scratch, then the split of the
+//             next ranges (range_split.hpp).
 // The cell order, the list and its history are those of the serial rebuild
 // for any thread count.
 //
 // The layout is the kernel's: its particles by storage slot and its parts of
 // a rebuild are the concept ChassisLayout below, which the chassis checks by
-// static_assert where it calls them (and each layout beside its class).
-// Besides, the chassis reads the kernel's setup_ (its KernelSetup),
-// build_step_ (the step of the last build), cells_, ranges_, row_start_ and
-// entry_row_ (the CSR row starts and the row of each entry) and, for
-// step_ranges, step_, counters_, phase_times_, range_results_ (RangeResults)
-// and block_samples_ (BlockSamples), as a friend of the kernel.
+// static_assert where it calls them (and each layout beside its class). The
+// chassis owns the rest of a list kernel's state, which its layouts read as
+// their base's: the setup, the cells, the step and the step of the last
+// build, the list's CSR row starts and the row of each entry, the thread
+// ranges and their split (range_split.hpp), the deferred forces, the block
+// samples, the counters and the phase times.
 
 #include <algorithm>
 #include <concepts>
@@ -41,12 +41,16 @@
 #include <shearbench/kernels/kernel.hpp>
 #include <shearbench/physics/list_staleness.hpp>
 
+#include "common/aligned_vector.hpp"
+#include "common/block_samples.hpp"
 #include "common/cell_sort.hpp"
 #include "common/lees_edwards_cells.hpp"
 #include "common/old_contacts.hpp"
 #include "common/owner_ranges.hpp"
 #include "common/phase_clock.hpp"
+#include "common/range_split.hpp"
 #include "common/range_step.hpp"
+#include "common/setup_check.hpp"
 #include "common/team_policy.hpp"
 
 namespace shearbench::common {
@@ -93,10 +97,9 @@ struct KickConstants {
 //   row_lengths(thread)             of the thread's range, after part 3
 //   resize_entries(entries)         part 4
 //   join_entries(thread, first)     part 5
-//   finish_rebuild(step)            part 6
+//   finish_rebuild()                part 6, before the chassis splits the ranges
 template <class Layout>
-concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t slot, int thread, double offset,
-                                 std::uint64_t step) {
+concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t slot, int thread, double offset) {
   { view.size() } -> std::convertible_to<std::size_t>;
   { view.position_of(slot) } -> std::convertible_to<Vec3>;
   { view.id_of(slot) } -> std::same_as<std::uint32_t>;
@@ -106,23 +109,46 @@ concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t
   { view.row_lengths(thread) } -> std::same_as<const std::vector<std::uint32_t>&>;
   { layout.resize_entries(slot) } -> std::same_as<void>;
   { layout.join_entries(thread, slot) } -> std::same_as<void>;
-  { layout.finish_rebuild(step) } -> std::same_as<void>;
+  { layout.finish_rebuild() } -> std::same_as<void>;
 };
 
 // The members a list kernel shares through its own (see the top of the file).
 template <class Kernel>
 class ListChassis {
+ public:
+  static constexpr std::size_t kBlock = OwnerRanges::kBlock;  // particles per thread-range and sampling block
+  static constexpr std::size_t kSweep = 64;                   // rows per sweep of the pair loop; divides kBlock
+
+  [[nodiscard]] KernelCounters counters() const { return counters_; }
+  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
+  [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
+
  protected:
+  // Throws std::invalid_argument for a thread count outside [1, max_threads], a
+  // negative skin, or a box not wider than 2 (r0 + skin).
+  ListChassis(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
+      : setup_(checked_setup(setup, kernel_name, max_threads)),
+        cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
+        split_(setup_.threads),
+        deferred_(setup_.threads),
+        block_samples_(setup_.profile_bins),
+        range_results_(setup_.threads) {}
+
+  // Thread t owns particles and rows [range_begin(t), range_end(t)): whole
+  // blocks, so that every sampling block has one owner and the sweeps
+  // (multiples of kSweep) are the same for every thread count.
+  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return split_.ranges().begin(thread); }
+  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return split_.ranges().end(thread); }
+
   // A whole rebuild on the calling thread from a loaded state's contacts
   // (at load: sizes the rebuild's scratch for the kernel's particles).
   void rebuild_serially(double offset, const std::vector<ContactRecord>& history, std::uint64_t step) {
-    Kernel& kernel = static_cast<Kernel&>(*this);
-    const std::size_t n = kernel.size();
-    cell_sort_.resize(kernel.setup_.threads, n, kernel.cells_.cell_count());
+    const std::size_t n = static_cast<Kernel&>(*this).size();
+    cell_sort_.resize(setup_.threads, n, cells_.cell_count());
     cell_of_.resize(n);
     spare_cell_of_.resize(n);
-    cell_start_.resize(kernel.cells_.cell_count() + 1);
-    entry_start_.resize(static_cast<std::size_t>(kernel.setup_.threads) + 1);
+    cell_start_.resize(cells_.cell_count() + 1);
+    entry_start_.resize(static_cast<std::size_t>(setup_.threads) + 1);
     old_contacts_.use_records(n, history);
     rebuild_serially(offset, step);
   }
@@ -130,7 +156,7 @@ class ListChassis {
   // A whole rebuild on the calling thread from the current list: each part
   // for every thread in turn, the same list as the threads build together.
   void rebuild_serially(double offset, std::uint64_t step) {
-    const int threads = static_cast<Kernel&>(*this).setup_.threads;
+    const int threads = setup_.threads;
     for (int part = 0; part < kRebuildParts; ++part) {
       for (int t = 0; t < threads; ++t) rebuild_part(part, t, offset, step);
     }
@@ -143,7 +169,7 @@ class ListChassis {
     switch (part) {
       case 0: {
         cell_sort_.count(
-            thread, kernel.cells_, [&](std::size_t k) { return kernel.position_of(k); }, cell_of_.data());
+            thread, cells_, [&](std::size_t k) { return kernel.position_of(k); }, cell_of_.data());
         const std::size_t end = cell_sort_.slice_end(thread);
         for (std::size_t k = cell_sort_.slice_begin(thread); k < end; ++k) {
           old_contacts_.record_slot(k, kernel.id_of(k));
@@ -168,7 +194,10 @@ class ListChassis {
         break;
       default:
         if (thread == 0) {
-          kernel.finish_rebuild(step);
+          kernel.finish_rebuild();
+          split_.by_work(row_start_);
+          build_step_ = step;
+          ++counters_.rebuilds;
           // The next rebuild reads this list.
           old_contacts_.use_list(kernel.size());
         }
@@ -182,21 +211,23 @@ class ListChassis {
   // whatever the thread count.
   template <bool Sample, class Step>
   StepSample step_ranges(Step& range_step, std::uint64_t next_step) {
-    Kernel& kernel = static_cast<Kernel&>(*this);
-    if constexpr (Sample) kernel.block_samples_.reset();
-    TeamStep team(team_policy_, kernel.setup_.team, kernel.setup_.threads);
-    const std::uint64_t contacts =
-        step_owner_ranges<Sample>(kernel.setup_.threads, team.serial(), kernel.range_results_, range_step,
-                                  kernel.setup_.time_phases ? &kernel.phase_times_ : nullptr);
-    team.done(kernel.counters_);
-    kernel.step_ = next_step;
-    ++kernel.counters_.steps;
-    kernel.counters_.contact_updates += contacts;
+    if constexpr (Sample) block_samples_.reset();
+    TeamStep team(team_policy_, setup_.team, setup_.threads);
+    const std::uint64_t contacts = step_owner_ranges<Sample>(setup_.threads, team.serial(), range_results_, range_step,
+                                                             setup_.time_phases ? &phase_times_ : nullptr);
+    team.done(counters_);
+    if (setup_.threads > 1) {
+      for (int t = 0; t < setup_.threads; ++t)
+        split_.add_busy(t, range_results_.busy_seconds[static_cast<std::size_t>(t)]);
+    }
+    step_ = next_step;
+    ++counters_.steps;
+    counters_.contact_updates += contacts;
     if constexpr (Sample) {
-      PhaseClock clock(kernel.setup_.time_phases);  // the serial sum of the block samples
-      StepSample sampled = kernel.block_samples_.collect(contacts);
+      PhaseClock clock(setup_.time_phases);  // the serial sum of the block samples
+      StepSample sampled = block_samples_.collect(contacts);
       clock.lap(&KernelPhaseTimes::sampling);
-      kernel.phase_times_ += clock.times();
+      phase_times_ += clock.times();
       return sampled;
     }
     StepSample result;
@@ -206,9 +237,21 @@ class ListChassis {
 
   // Whether the list built at build_step_ may miss a contact at `step`.
   [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
-    const Kernel& kernel = static_cast<const Kernel&>(*this);
-    return list_may_be_stale_after(kernel.setup_, max_displacement_squared, step - kernel.build_step_);
+    return list_may_be_stale_after(setup_, max_displacement_squared, step - build_step_);
   }
+
+  KernelSetup setup_;
+  LeesEdwardsCells cells_;
+  std::uint64_t step_ = 0;
+  std::uint64_t build_step_ = 0;            // the step of the last list build
+  std::vector<std::uint32_t> row_start_;    // CSR over storage index, size N + 1
+  AlignedVector<std::uint32_t> entry_row_;  // the row (storage index) of each entry
+  RangeSplit split_;                        // the thread ranges
+  DeferredForces deferred_;                 // cross-range pair forces
+  BlockSamples block_samples_;              // sampled steps' sums, per block
+  RangeResults range_results_;              // what the threads of a step hand each other
+  KernelCounters counters_;
+  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 
   CellSort cell_sort_;
   OldContacts old_contacts_;
@@ -223,15 +266,15 @@ class ListChassis {
   // threads' entry counts.
   void size_list() {
     Kernel& kernel = static_cast<Kernel&>(*this);
-    const int threads = kernel.setup_.threads;
+    const int threads = setup_.threads;
     std::size_t at = 0;
     for (int t = 0; t < threads; ++t) {
       entry_start_[static_cast<std::size_t>(t)] = at;
       for (const std::uint32_t length : kernel.row_lengths(t)) at += length;
     }
     entry_start_[static_cast<std::size_t>(threads)] = at;
-    kernel.row_start_.resize(kernel.size() + 1);
-    kernel.entry_row_.resize(at);
+    row_start_.resize(kernel.size() + 1);
+    entry_row_.resize(at);
     kernel.resize_entries(at);
   }
 
@@ -239,11 +282,11 @@ class ListChassis {
   // kernel's entries and build references.
   void join_rows(int thread) {
     Kernel& kernel = static_cast<Kernel&>(*this);
-    const std::size_t first = kernel.ranges_.begin(thread);
+    const std::size_t first = range_begin(thread);
     const std::size_t first_entry = entry_start_[static_cast<std::size_t>(thread)];
     const std::vector<std::uint32_t>& lengths = kernel.row_lengths(thread);
-    std::uint32_t* const row_start = kernel.row_start_.data();
-    auto* const entry_row = kernel.entry_row_.data();
+    std::uint32_t* const row_start = row_start_.data();
+    std::uint32_t* const entry_row = entry_row_.data();
     if (thread == 0) row_start[0] = 0;
     auto at = static_cast<std::uint32_t>(first_entry);
     for (std::size_t r = 0; r < lengths.size(); ++r) {

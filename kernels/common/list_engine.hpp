@@ -50,8 +50,7 @@ std::uint64_t ListKernel<Pairs, Traits>::evaluate_range(int thread, const PairCo
 }
 
 // The kernel's part of step_owner_ranges (range_step.hpp) at one step's
-// offset. With more than one thread each thread's kick and pair loop are timed
-// for the next split by work (ListSystem::split_by_work).
+// offset.
 template <class Pairs, class Traits>
 template <class F>
 struct ListKernel<Pairs, Traits>::RangeStep {
@@ -62,21 +61,12 @@ struct ListKernel<Pairs, Traits>::RangeStep {
 
   double kick_range(int thread) {
     if (kernel.setup_.threads == 1) return kernel.kick_drift_wrap(0, kernel.size(), offset);
-    const double start = omp_get_wtime();
-    const double largest = kernel.kick_drift_wrap(kernel.range_begin(thread), kernel.range_end(thread), offset);
-    kernel.thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - start;
-    return largest;
+    return kernel.kick_drift_wrap(kernel.range_begin(thread), kernel.range_end(thread), offset);
   }
   bool list_may_be_stale(double largest) { return kernel.list_may_be_stale(largest, next_step); }
   void rebuild_serially() { kernel.rebuild_serially(offset, next_step); }
   void rebuild_part(int part, int thread) { kernel.rebuild_part(part, thread, offset, next_step); }
-  std::uint64_t evaluate_range(int thread) {
-    if (kernel.setup_.threads == 1) return kernel.template evaluate_range<F>(0, constants);
-    const double start = omp_get_wtime();
-    const std::uint64_t contacts = kernel.template evaluate_range<F>(thread, constants);
-    kernel.thread_busy_seconds_[static_cast<std::size_t>(thread)] += omp_get_wtime() - start;
-    return contacts;
-  }
+  std::uint64_t evaluate_range(int thread) { return kernel.template evaluate_range<F>(thread, constants); }
   void apply_deferred(int thread) { kernel.apply_deferred(thread); }
   void sample_particles(int thread) { kernel.sample_particles(thread); }
 };

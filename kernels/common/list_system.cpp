@@ -28,19 +28,10 @@ void SweepScratch::reserve(std::size_t entries) {
 }
 
 ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
-    : setup_(checked_setup(setup, kernel_name, max_threads)),
-      kernel_name_(kernel_name),
-      run_constants_(run_constants(setup_)),
-      cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
-      ranges_(setup_.threads),
-      deferred_(setup_.threads),
-      block_samples_(setup_.profile_bins),
-      range_results_(setup_.threads) {
+    : ListChassis(setup, kernel_name, max_threads), kernel_name_(kernel_name), run_constants_(run_constants(setup_)) {
   const auto t = static_cast<std::size_t>(setup_.threads);
   sweep_scratch_.resize(t);
   row_scratch_.resize(t);
-  split_work_.assign(t, 0.0);
-  thread_busy_seconds_.assign(t, 0.0);
 }
 
 void ListSystem::size_cells(std::size_t particles) {
@@ -82,39 +73,6 @@ void ListSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellR
   }
 }
 
-void ListSystem::split_by_particles() {
-  ranges_.split_by_particles(size());
-  std::fill(split_work_.begin(), split_work_.end(), 0.0);
-  std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
-}
-
-void ListSystem::split_by_work() {
-  const std::size_t n = size();
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  auto work_below = [&](std::size_t block) {
-    const std::size_t p = std::min(block * kBlock, n);
-    return static_cast<double>(row_start_[p]) + static_cast<double>(p);
-  };
-  const double total = work_below(blocks);
-  // One thread: one range, [0, n). More than two: the split by particles of
-  // load() stays (any split gives the same results; only the speed differs).
-  if (setup_.threads != 2) return;
-  // Thread 0's share of the work: equal time at each thread's measured time per
-  // unit of work, within [0.35, 0.65] so that a disturbed measurement (another
-  // process on a core) cannot starve a thread.
-  double share = 0.5;
-  if (split_work_[0] > 0.0 && split_work_[1] > 0.0 && thread_busy_seconds_[0] > 0.0 && thread_busy_seconds_[1] > 0.0) {
-    const double cost0 = thread_busy_seconds_[0] / split_work_[0];
-    const double cost1 = thread_busy_seconds_[1] / split_work_[1];
-    share = std::clamp(cost1 / (cost0 + cost1), 0.35, 0.65);
-  }
-  const double target = share * total;
-  ranges_.split_by_work(n, work_below, [target](int /*boundary*/) { return target; });
-  const double below = work_below((ranges_.begin(1) + kBlock - 1) / kBlock);
-  split_work_ = {below, total - below};
-  std::fill(thread_busy_seconds_.begin(), thread_busy_seconds_.end(), 0.0);
-}
-
 PairConstants ListSystem::run_constants(const KernelSetup& setup) {
   PairConstants k;
   k.side = setup.box.side;
@@ -149,7 +107,7 @@ void ListSystem::load(const SystemState& state) {
   }
   build_position_.assign(n, Vec3::Zero());
   block_samples_.resize(n);
-  split_by_particles();
+  split_.by_particles(n);
   if (continues_list(state.continuation, kernel_name_, n)) {
     load_continuation(state);
     return;
@@ -366,14 +324,10 @@ void ListSystem::join_entries(int thread, std::size_t first_entry) {
   for (std::size_t k = first; k < last; ++k) build_position_[k] = Vec3(x_[k], y_[k], z_[k]);
 }
 
-void ListSystem::finish_rebuild(std::uint64_t step) {
-  // The rows were built in the old ranges; the new list may balance otherwise.
-  split_by_work();
+void ListSystem::finish_rebuild() {
   // Pair-loop scratch for the widest sweep of rows.
   const std::size_t widest = widest_sweep(row_start_, kSweep);
   for (SweepScratch& s : sweep_scratch_) s.reserve(widest);
-  build_step_ = step;
-  ++counters_.rebuilds;
 }
 
 double ListSystem::kick_drift_wrap(std::size_t first, std::size_t last, double offset) {
@@ -488,7 +442,7 @@ std::uint64_t ListSystem::accumulate_sweep(int thread, std::size_t sweep_begin, 
       fz[j] += pz;
     } else {
       // Partner owned by a higher thread: deferred (only when threads > 1).
-      deferred_.defer(ranges_, thread, j, px, py, pz);
+      deferred_.defer(split_.ranges(), thread, j, px, py, pz);
     }
     if constexpr (Sample) {
       // add_contact_sample: (f / r) d d^T = (f n) d^T. Every kept pair: one

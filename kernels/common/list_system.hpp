@@ -110,18 +110,12 @@ struct SweepScratch {
 
 class ListSystem : public ListChassis<ListSystem> {
  public:
-  static constexpr std::size_t kBlock = OwnerRanges::kBlock;  // particles per thread-range and sampling block
-  static constexpr std::size_t kSweep = 64;                   // rows per sweep of the pair loop; divides kBlock
-
   // Throws std::invalid_argument for a thread count outside [1, max_threads], a
   // negative skin, or a box not wider than 2 (r0 + skin).
   ListSystem(const KernelSetup& setup, std::string_view kernel_name, int max_threads);
 
   void load(const SystemState& state);
   void save(SystemState& state) const;
-  [[nodiscard]] KernelCounters counters() const { return counters_; }
-  [[nodiscard]] KernelPhaseTimes phase_times() const { return phase_times_; }
-  [[nodiscard]] std::size_t grid_cells() const noexcept { return cells_.cell_count(); }
 
  protected:
   // The run's constants with this step's Lees-Edwards offset.
@@ -139,9 +133,6 @@ class ListSystem : public ListChassis<ListSystem> {
   // returns the largest squared non-affine displacement since the build.
   double kick_drift_wrap(std::size_t first, std::size_t last, double offset);
 
-  // The chassis reads the kernel's state (list_chassis.hpp).
-  friend class ListChassis<ListSystem>;
-
  public:
   // The layout's parts of a rebuild (ChassisLayout, list_chassis.hpp; the sort
   // is always on): public for the concept's check; only the chassis calls
@@ -157,7 +148,7 @@ class ListSystem : public ListChassis<ListSystem> {
   }
   void resize_entries(std::size_t entries);
   void join_entries(int thread, std::size_t first_entry);
-  void finish_rebuild(std::uint64_t step);
+  void finish_rebuild();
 
  protected:
   // load() of a state this kernel saved: the storage order, list and build
@@ -177,23 +168,8 @@ class ListSystem : public ListChassis<ListSystem> {
   // Pairs in contact with their force, by particle id; sorted by (i, j) if asked.
   [[nodiscard]] std::vector<ContactRecord> current_contacts(bool sorted) const;
 
-  // Thread t owns the rows [range_begin(t), range_end(t)): whole blocks, so
-  // that every sampling block has one owner and the sweeps (multiples of
-  // kSweep) are the same for every thread count. Split by particle count at
-  // load, then at every rebuild by work (list entries plus particles), each
-  // thread's share weighted by its measured time per unit of work since the
-  // last split (the range that reads across both boundaries pays for the
-  // other core's cache lines). Any split gives bitwise the same results.
-  [[nodiscard]] std::size_t range_begin(int thread) const noexcept { return ranges_.begin(thread); }
-  [[nodiscard]] std::size_t range_end(int thread) const noexcept { return ranges_.end(thread); }
-  void split_by_particles();
-  void split_by_work();
-
-  KernelSetup setup_;
   std::string_view kernel_name_;  // of the kernel built on this system (a static name)
   PairConstants run_constants_;   // offset 0
-  common::LeesEdwardsCells cells_;
-  std::uint64_t step_ = 0;
 
   // Particles, storage order.
   AlignedVector<double> x_, y_, z_;
@@ -204,22 +180,12 @@ class ListSystem : public ListChassis<ListSystem> {
   std::vector<std::uint32_t> id_;       // index in SystemState
   std::vector<Vec3> build_position_;    // at the last build (for save(): a resume rebuilds from it)
 
-  // List, flat: CSR over storage index, and per entry row, partner, history.
-  std::vector<std::uint32_t> row_start_;  // size N + 1
-  AlignedVector<std::uint32_t> entry_row_;
+  // List, flat, by the chassis's row starts and entry rows: per entry the
+  // partner and the history.
   AlignedVector<std::uint32_t> partner_;
   AlignedVector<double> history_;
-  std::uint64_t build_step_ = 0;
 
-  OwnerRanges ranges_;
-  DeferredForces deferred_;
-  BlockSamples block_samples_;
-  std::vector<double> split_work_;           // work of each range at the split
-  std::vector<double> thread_busy_seconds_;  // kick and pair loop since the split, per thread
   std::vector<SweepScratch> sweep_scratch_;  // per thread
-  RangeResults range_results_;
-  KernelCounters counters_;
-  KernelPhaseTimes phase_times_;  // of the steps, when setup_.time_phases
 
  private:
   [[nodiscard]] static PairConstants run_constants(const KernelSetup& setup);

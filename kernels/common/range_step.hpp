@@ -16,6 +16,10 @@
 // thread: 3 on one thread and 7 on T threads, plus 1 on a sampled step and
 // 1 (one thread) or 2 per rebuild part (T threads) on a rebuild step.
 //
+// On more than one thread each range's kick and pair loop are timed into
+// RangeResults::busy_seconds, from which the chassis splits the next ranges
+// (range_split.hpp).
+//
 // The kernel's part is a Step object (a local class of its step):
 //   double kick_range(int thread);           // squared non-affine displacement, the largest
 //   bool list_may_be_stale(double largest);  // the same answer on every thread
@@ -47,10 +51,14 @@ struct RangeResults {
   explicit RangeResults(int threads)
       : max_displacement(static_cast<std::size_t>(threads), 0.0),
         contacts(static_cast<std::size_t>(threads), 0),
-        phase_times(static_cast<std::size_t>(threads)) {}
+        phase_times(static_cast<std::size_t>(threads)),
+        busy_seconds(static_cast<std::size_t>(threads), 0.0) {}
   std::vector<double> max_displacement;  // squared
   std::vector<std::uint64_t> contacts;
   std::vector<KernelPhaseTimes> phase_times;  // of one step, when timed
+  // Of one step on more than one thread: each range's kick and pair loop, for
+  // the next split by work (range_split.hpp).
+  std::vector<double> busy_seconds;
 };
 
 // A whole step; returns the contacts. Adds the step's phase times to *phases
@@ -68,14 +76,22 @@ std::uint64_t step_owner_ranges(int threads, bool serial, RangeResults& results,
   if (threads == 1 || serial) {
     PhaseClock clock(phases != nullptr);
     double largest = 0.0;
-    for (int t = 0; t < threads; ++t) largest = std::max(largest, s.kick_range(t));
+    for (int t = 0; t < threads; ++t) {
+      const double start = threads > 1 ? omp_get_wtime() : 0.0;
+      largest = std::max(largest, s.kick_range(t));
+      if (threads > 1) results.busy_seconds[static_cast<std::size_t>(t)] = omp_get_wtime() - start;
+    }
     const bool stale = s.list_may_be_stale(largest);
     clock.lap(&P::integration);
     if (stale) {
       s.rebuild_serially();
       clock.lap(&P::rebuild);
     }
-    for (int t = 0; t < threads; ++t) contacts += s.evaluate_range(t);
+    for (int t = 0; t < threads; ++t) {
+      const double start = threads > 1 ? omp_get_wtime() : 0.0;
+      contacts += s.evaluate_range(t);
+      if (threads > 1) results.busy_seconds[static_cast<std::size_t>(t)] += omp_get_wtime() - start;
+    }
     clock.lap(&P::pair_loop);
     if (threads > 1) {
       for (int t = 0; t < threads; ++t) s.apply_deferred(t);
@@ -93,7 +109,9 @@ std::uint64_t step_owner_ranges(int threads, bool serial, RangeResults& results,
   if (!team.short_team()) {
     const int thread = omp_get_thread_num();
     PhaseClock clock(phases != nullptr);
+    const double kick_start = omp_get_wtime();
     results.max_displacement[static_cast<std::size_t>(thread)] = s.kick_range(thread);
+    double busy = omp_get_wtime() - kick_start;
     clock.lap(&P::integration);
 #pragma omp barrier
     clock.lap(&P::barrier);
@@ -107,7 +125,10 @@ std::uint64_t step_owner_ranges(int threads, bool serial, RangeResults& results,
         clock.lap(&P::barrier);
       }
     }
+    const double pair_start = omp_get_wtime();
     results.contacts[static_cast<std::size_t>(thread)] = s.evaluate_range(thread);
+    busy += omp_get_wtime() - pair_start;
+    results.busy_seconds[static_cast<std::size_t>(thread)] = busy;
     clock.lap(&P::pair_loop);
 #pragma omp barrier
     clock.lap(&P::barrier);
