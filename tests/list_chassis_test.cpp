@@ -5,7 +5,6 @@
 // would stop it at compile time).
 
 #include <cstdint>
-#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -22,27 +21,26 @@ struct CompleteLayout {
   [[nodiscard]] std::uint32_t id_of(std::size_t) const { return 0; }
   void swap_spares() {}
   void move_particles(int) {}
-  void build_rows(int, double) {}
-  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int) const { return lengths; }
+  [[nodiscard]] std::uint32_t old_partner(std::uint32_t) const { return 0; }
+  [[nodiscard]] const double* old_force(std::uint32_t) const { return nullptr; }
   void resize_entries(std::size_t) {}
   void join_entries(int, std::size_t) {}
   void finish_rebuild() {}
-  std::vector<std::uint32_t> lengths;
 };
 
 struct WithoutFinish : CompleteLayout {
   void finish_rebuild(int) = delete;  // hides the base's: no finish_rebuild()
 };
 
-struct RowLengthsByValue : CompleteLayout {
-  [[nodiscard]] std::vector<std::uint32_t> row_lengths(int) const { return lengths; }  // a copy per call
+struct OldForceByValue : CompleteLayout {
+  [[nodiscard]] double old_force(std::uint32_t) const { return 0.0; }  // no "not in contact"
 };
 
 static_assert(common::ChassisLayout<AosKernel>);
 static_assert(common::ChassisLayout<common::ListSystem>);
 static_assert(common::ChassisLayout<CompleteLayout>);
 static_assert(!common::ChassisLayout<WithoutFinish>);
-static_assert(!common::ChassisLayout<RowLengthsByValue>);
+static_assert(!common::ChassisLayout<OldForceByValue>);
 
 TEST(ListChassis, TheLayoutContractIsAConceptThatRefusesAnIncompleteLayout) {
   // The checks above are at compile time; this test reports that they compiled.

@@ -26,8 +26,7 @@ void AosKernel::load(const SystemState& state) {
   common::check_loadable(state);
   const std::size_t n = state.size();
   step_ = state.step;
-  // Cells for this many particles (a dilute box gets wider cells).
-  cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, n);
+  size_cells(n);
   particles_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     particles_[k] = {state.position[k], state.velocity[k], state.position[k].z(), static_cast<std::uint32_t>(k)};
@@ -37,7 +36,6 @@ void AosKernel::load(const SystemState& state) {
   build_position_.assign(n, Vec3::Zero());
   block_samples_.resize(n);
   row_start_.clear();
-  cell_members_.resize(n);
   split_.by_particles(n);
   if (common::continues_list(state.continuation, name, n)) {
     load_continuation(state);
@@ -111,59 +109,16 @@ void AosKernel::move_particles(int thread) {
   cell_sort_.scatter(thread, spare_cell_of_.data(), [&](std::size_t k, std::uint32_t to, std::uint32_t cell) {
     particles_[to] = sorted_[k];
     cell_of_[to] = cell;
-    cell_members_[to] = to;
   });
 }
 
-void AosKernel::build_rows(int thread, double offset) {
-  Scratch& scratch = scratch_[static_cast<std::size_t>(thread)];
-  const std::size_t first = range_begin(thread), last = range_end(thread);
-  scratch.rows.clear();
-  scratch.row_length.assign(last - first, 0);
-  const double cutoff = setup_.law.contact_distance + setup_.skin;
-  const double cutoff_squared = cutoff * cutoff;
-  std::vector<std::uint32_t> candidates;
-  std::vector<std::uint32_t> row;
-  std::uint32_t candidates_of = cells_.cell_count();  // none yet
-  for (std::size_t i = first; i < last; ++i) {
-    if (cell_of_[i] != candidates_of) {
-      candidates_of = cell_of_[i];
-      cells_.candidate_cells(candidates_of, offset, candidates);
-      std::size_t members = 0;
-      for (std::uint32_t c : candidates) members += cell_start_[c + 1] - cell_start_[c];
-      row.resize(members);
-    }
-    const Vec3& xi = particles_[i].position;
-    std::uint32_t found = 0;
-    for (std::uint32_t c : candidates) {
-      // The members of a cell are in ascending storage order: skip those up to i.
-      std::uint32_t k = cell_start_[c];
-      const std::uint32_t end = cell_start_[c + 1];
-      while (k < end && cell_members_[k] <= i) ++k;
-      for (; k < end; ++k) {
-        const std::uint32_t j = cell_members_[k];
-        const Separation sep = minimum_image(setup_.box, offset, particles_[j].position - xi);
-        const Vec3& d = sep.vector;  // reduced by components: see evaluate_range
-        row[found] = j;
-        found += d.x() * d.x() + d.y() * d.y() + d.z() * d.z() < cutoff_squared ? 1u : 0u;
-      }
-    }
-    const std::uint32_t id_i = particles_[i].id;
-    for (std::uint32_t m = 0; m < found; ++m) {
-      const std::uint32_t j = row[m];
-      const std::uint32_t id_j = particles_[j].id;
-      const double* force = old_contacts_.find(
-          id_i, id_j, row_start_.data(), [&](std::uint32_t e) { return neighbours_[e].partner; },
-          [&](std::uint32_t e) { return neighbours_[e].in_contact ? &neighbours_[e].force : nullptr; });
-      scratch.rows.push_back({j, force ? 1u : 0u, force ? *force : 0.0});
-    }
-    scratch.row_length[i - first] = found;
-  }
-}
-
 void AosKernel::join_entries(int thread, std::size_t first_entry) {
-  const Scratch& s = scratch_[static_cast<std::size_t>(thread)];
-  std::copy(s.rows.begin(), s.rows.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(first_entry));
+  const common::ListRows::Rows& rows = rows_.rows(thread);
+  for (std::size_t m = 0; m < rows.partner.size(); ++m) {
+    const double f = rows.history[m];
+    const bool in_contact = !std::isnan(f);
+    neighbours_[first_entry + m] = {rows.partner[m], in_contact ? 1u : 0u, in_contact ? f : 0.0};
+  }
   // The build references of the range's particles.
   const std::size_t first = range_begin(thread), last = range_end(thread);
   for (std::size_t k = first; k < last; ++k) {

@@ -97,8 +97,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
   struct Scratch {
     std::vector<Candidate> candidates;      // one slot per list entry of a sweep
     std::vector<std::uint32_t> kept_slots;  // the slots that may be in contact, in order
-    std::vector<Neighbour> rows;            // rebuild: this thread's rows
-    std::vector<std::uint32_t> row_length;  // rebuild: entries per row
   };
 
   // F is a StepFeatures<Model, Events, Sheared, Sampled>, chosen once per step
@@ -127,9 +125,9 @@ class AosKernel : public common::ListChassis<AosKernel> {
   [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return particles_[k].id; }
   void swap_spares();
   void move_particles(int thread);
-  void build_rows(int thread, double offset);
-  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int thread) const {
-    return scratch_[static_cast<std::size_t>(thread)].row_length;
+  [[nodiscard]] std::uint32_t old_partner(std::uint32_t entry) const noexcept { return neighbours_[entry].partner; }
+  [[nodiscard]] const double* old_force(std::uint32_t entry) const noexcept {
+    return neighbours_[entry].in_contact ? &neighbours_[entry].force : nullptr;
   }
   void resize_entries(std::size_t entries) { neighbours_.resize(entries); }
   void join_entries(int thread, std::size_t first_entry);
@@ -153,9 +151,6 @@ class AosKernel : public common::ListChassis<AosKernel> {
   std::vector<Neighbour> neighbours_;  // the list's entries, by the chassis's row starts
 
   // Scratch reused between rebuilds and steps.
-  // Storage slots in cell order: since every rebuild sorts, slot k itself (the
-  // list build reads it through this table, as when sorting was optional).
-  std::vector<std::uint32_t> cell_members_;
   std::vector<Particle> sorted_;  // the particles before the move into cell order
   std::vector<Scratch> scratch_;  // per thread
 };

@@ -14,8 +14,9 @@
 //   1 place:  the thread's share of the prefix over (cell, slice); thread 0
 //             swaps the particle arrays with their spares;
 //   2 move:   the slice's particles from the spares into cell order;
-//   3 rows:   the rows of the thread's range, with the history carried over
-//             from the old list (or from a loaded state's contacts);
+//   3 rows:   the rows of the thread's range (list_rows.hpp), with the
+//             history carried over from the old list (or from a loaded
+//             state's contacts);
 //   4 size:   one thread: where each range's entries start, the list's size;
 //   5 join:   the range's row starts, entry rows and entries, and its
 //             particles' build references;
@@ -45,6 +46,7 @@
 #include "common/block_samples.hpp"
 #include "common/cell_sort.hpp"
 #include "common/lees_edwards_cells.hpp"
+#include "common/list_rows.hpp"
 #include "common/old_contacts.hpp"
 #include "common/owner_ranges.hpp"
 #include "common/phase_clock.hpp"
@@ -93,20 +95,21 @@ struct KickConstants {
 //   position_of(k), id_of(k)        of storage slot k
 //   swap_spares()                   part 1 (thread 0)
 //   move_particles(thread)          part 2, with cell_sort_.scatter
-//   build_rows(thread, offset)      part 3
-//   row_lengths(thread)             of the thread's range, after part 3
+//   old_partner(e), old_force(e)    part 3: entry e of the old list, its
+//                                   partner and its f (null if not in contact)
 //   resize_entries(entries)         part 4
-//   join_entries(thread, first)     part 5
+//   join_entries(thread, first)     part 5, from the thread's rows_.rows()
 //   finish_rebuild()                part 6, before the chassis splits the ranges
 template <class Layout>
-concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t slot, int thread, double offset) {
+concept ChassisLayout = requires(Layout& layout, const Layout& view, std::size_t slot, std::uint32_t entry,
+                                 int thread) {
   { view.size() } -> std::convertible_to<std::size_t>;
   { view.position_of(slot) } -> std::convertible_to<Vec3>;
   { view.id_of(slot) } -> std::same_as<std::uint32_t>;
   { layout.swap_spares() } -> std::same_as<void>;
   { layout.move_particles(thread) } -> std::same_as<void>;
-  { layout.build_rows(thread, offset) } -> std::same_as<void>;
-  { view.row_lengths(thread) } -> std::same_as<const std::vector<std::uint32_t>&>;
+  { view.old_partner(entry) } -> std::same_as<std::uint32_t>;
+  { view.old_force(entry) } -> std::same_as<const double*>;
   { layout.resize_entries(slot) } -> std::same_as<void>;
   { layout.join_entries(thread, slot) } -> std::same_as<void>;
   { layout.finish_rebuild() } -> std::same_as<void>;
@@ -130,6 +133,7 @@ class ListChassis {
       : setup_(checked_setup(setup, kernel_name, max_threads)),
         cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
         split_(setup_.threads),
+        rows_(setup_.threads),
         deferred_(setup_.threads),
         block_samples_(setup_.profile_bins),
         range_results_(setup_.threads) {}
@@ -183,9 +187,20 @@ class ListChassis {
       case 2:
         kernel.move_particles(thread);
         break;
-      case 3:
-        kernel.build_rows(thread, offset);
+      case 3: {
+        const auto history_of = [&](std::uint32_t i, std::uint32_t j) {
+          const double* force = old_contacts_.find(
+              kernel.id_of(i), kernel.id_of(j), row_start_.data(),
+              [&](std::uint32_t e) { return kernel.old_partner(e); },
+              [&](std::uint32_t e) { return kernel.old_force(e); });
+          return force ? *force : ListRows::kNotInContact;
+        };
+        rows_.build(
+            thread, range_begin(thread), range_end(thread), offset, cells_, setup_.box,
+            setup_.law.contact_distance + setup_.skin, cell_of_.data(), cell_start_.data(),
+            [&](std::size_t k) { return Vec3(kernel.position_of(k)); }, history_of);
         break;
+      }
       case 4:
         if (thread == 0) size_list();
         break;
@@ -235,6 +250,13 @@ class ListChassis {
     return result;
   }
 
+  // The cell grid for this many particles (a dilute box gets wider cells) and
+  // the row builder's stencils for it.
+  void size_cells(std::size_t particles) {
+    cells_ = LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
+    rows_.size_cells(cells_);
+  }
+
   // Whether the list built at build_step_ may miss a contact at `step`.
   [[nodiscard]] bool list_may_be_stale(double max_displacement_squared, std::uint64_t step) const {
     return list_may_be_stale_after(setup_, max_displacement_squared, step - build_step_);
@@ -247,6 +269,7 @@ class ListChassis {
   std::vector<std::uint32_t> row_start_;    // CSR over storage index, size N + 1
   AlignedVector<std::uint32_t> entry_row_;  // the row (storage index) of each entry
   RangeSplit split_;                        // the thread ranges
+  ListRows rows_;                           // each thread's rows, during a rebuild
   DeferredForces deferred_;                 // cross-range pair forces
   BlockSamples block_samples_;              // sampled steps' sums, per block
   RangeResults range_results_;              // what the threads of a step hand each other
@@ -270,7 +293,7 @@ class ListChassis {
     std::size_t at = 0;
     for (int t = 0; t < threads; ++t) {
       entry_start_[static_cast<std::size_t>(t)] = at;
-      for (const std::uint32_t length : kernel.row_lengths(t)) at += length;
+      for (const std::uint32_t length : rows_.rows(t).row_length) at += length;
     }
     entry_start_[static_cast<std::size_t>(threads)] = at;
     row_start_.resize(kernel.size() + 1);
@@ -284,7 +307,7 @@ class ListChassis {
     Kernel& kernel = static_cast<Kernel&>(*this);
     const std::size_t first = range_begin(thread);
     const std::size_t first_entry = entry_start_[static_cast<std::size_t>(thread)];
-    const std::vector<std::uint32_t>& lengths = kernel.row_lengths(thread);
+    const std::vector<std::uint32_t>& lengths = rows_.rows(thread).row_length;
     std::uint32_t* const row_start = row_start_.data();
     std::uint32_t* const entry_row = entry_row_.data();
     if (thread == 0) row_start[0] = 0;

@@ -11,11 +11,7 @@
 #include "common/setup_check.hpp"
 
 namespace shearbench::common {
-namespace {
-
-constexpr double kNotInContact = std::numeric_limits<double>::quiet_NaN();
-
-}  // namespace
+namespace {}  // namespace
 
 void SweepScratch::reserve(std::size_t entries) {
   const std::size_t n = entries + kPadding;
@@ -31,46 +27,6 @@ ListSystem::ListSystem(const KernelSetup& setup, std::string_view kernel_name, i
     : ListChassis(setup, kernel_name, max_threads), kernel_name_(kernel_name), run_constants_(run_constants(setup_)) {
   const auto t = static_cast<std::size_t>(setup_.threads);
   sweep_scratch_.resize(t);
-  row_scratch_.resize(t);
-}
-
-void ListSystem::size_cells(std::size_t particles) {
-  cells_ = common::LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
-  stencil_runs_.clear();
-  // The stencils of the cells whose z neighbours are all inside the box do not
-  // depend on the Lees-Edwards offset: computed once. Those of the two layers
-  // at the z boundary are left empty here and computed at every rebuild.
-  const auto per_side = cells_.cells_per_side();
-  const std::uint32_t layer = per_side[0] * per_side[1];
-  const std::uint32_t cell_count = cells_.cell_count();
-  stencil_start_.assign(cell_count + 1, 0);
-  std::vector<std::uint32_t> cells;
-  std::vector<CellRun> runs;
-  for (std::uint32_t c = 0; c < cell_count; ++c) {
-    const std::uint32_t z = c / layer;
-    if (z > 0 && z + 1 < per_side[2]) {
-      cells_.candidate_cells(c, 0.0, cells);
-      merge_runs(cells, runs);
-      stencil_runs_.insert(stencil_runs_.end(), runs.begin(), runs.end());
-    }
-    stencil_start_[c + 1] = static_cast<std::uint32_t>(stencil_runs_.size());
-  }
-}
-
-void ListSystem::merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs) {
-  // Mostly in order already (z, y, x): typically 9 runs of 3 cells. Repeats
-  // (candidate_cells lists each cell once; kept out here all the same) would
-  // list a pair twice.
-  if (!std::is_sorted(cells.begin(), cells.end())) std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  runs.clear();
-  for (std::size_t k = 0; k < cells.size(); ++k) {
-    if (k > 0 && cells[k] == cells[k - 1] + 1) {
-      runs.back().second = cells[k] + 1;
-    } else {
-      runs.emplace_back(cells[k], cells[k] + 1);
-    }
-  }
 }
 
 PairConstants ListSystem::run_constants(const KernelSetup& setup) {
@@ -220,99 +176,13 @@ void ListSystem::move_particles(int thread) {
   });
 }
 
-void ListSystem::build_rows(int thread, double offset) {
-  RowScratch& scratch = row_scratch_[static_cast<std::size_t>(thread)];
-  const std::size_t first = range_begin(thread), last = range_end(thread);
-  scratch.partner.clear();
-  scratch.history.clear();
-  scratch.row_length.assign(last - first, 0);
-  const double cutoff = setup_.law.contact_distance + setup_.skin;
-  const double cutoff_squared = cutoff * cutoff;
-  const double side = setup_.box.side, inverse_side = 1.0 / side;
-  // The members of a cell's candidate cells, copied once per cell into
-  // contiguous arrays in ascending storage order (cells are contiguous storage
-  // ranges after the sort), so that the distances to them are one vector loop
-  // per particle, over the candidates above it only.
-  std::uint32_t candidates_of = cells_.cell_count();  // none yet
-  std::size_t candidates = 0;
-  for (std::size_t i = first; i < last; ++i) {
-    if (cell_of_[i] != candidates_of) {
-      candidates_of = cell_of_[i];
-      // Runs of consecutive candidate cells: one storage range each.
-      const CellRun* runs_begin;
-      const CellRun* runs_end;
-      if (stencil_start_[candidates_of] < stencil_start_[candidates_of + 1]) {
-        runs_begin = stencil_runs_.data() + stencil_start_[candidates_of];
-        runs_end = stencil_runs_.data() + stencil_start_[candidates_of + 1];
-      } else {
-        // A layer next to a Lees-Edwards boundary: its stencil moves with the offset.
-        cells_.candidate_cells(candidates_of, offset, scratch.candidates);
-        merge_runs(scratch.candidates, scratch.runs);
-        runs_begin = scratch.runs.data();
-        runs_end = runs_begin + scratch.runs.size();
-      }
-      scratch.ranges.clear();
-      candidates = 0;
-      for (const CellRun* r = runs_begin; r != runs_end; ++r) {
-        scratch.ranges.emplace_back(cell_start_[r->first], cell_start_[r->second]);
-        candidates += cell_start_[r->second] - cell_start_[r->first];
-      }
-      if (scratch.index.size() < candidates) {
-        scratch.index.resize(candidates);
-        scratch.found.resize(candidates);
-        for (AlignedVector<double>* a : {&scratch.x, &scratch.y, &scratch.z, &scratch.r_squared}) a->resize(candidates);
-      }
-      std::size_t at = 0;
-      for (const auto& [begin, end] : scratch.ranges) {
-        for (std::uint32_t j = begin; j < end; ++j, ++at) {
-          scratch.index[at] = j;
-          scratch.x[at] = x_[j];
-          scratch.y[at] = y_[j];
-          scratch.z[at] = z_[j];
-        }
-      }
-    }
-    const auto above = static_cast<std::size_t>(
-        std::upper_bound(scratch.index.begin(), scratch.index.begin() + static_cast<std::ptrdiff_t>(candidates),
-                         static_cast<std::uint32_t>(i)) -
-        scratch.index.begin());
-    const double xi = x_[i], yi = y_[i], zi = z_[i];
-    const double* __restrict cx = scratch.x.data();
-    const double* __restrict cy = scratch.y.data();
-    const double* __restrict cz = scratch.z.data();
-    double* __restrict r_squared = scratch.r_squared.data();
-#pragma GCC ivdep
-    for (std::size_t m = above; m < candidates; ++m) {
-      double ddx = cx[m] - xi, ddy = cy[m] - yi, ddz = cz[m] - zi;
-      (void)pair::minimum_image<true>(ddx, ddy, ddz, side, inverse_side, offset);
-      r_squared[m] = ddx * ddx + ddy * ddy + ddz * ddz;
-    }
-    std::uint32_t found = 0;
-    for (std::size_t m = above; m < candidates; ++m) {
-      scratch.found[found] = scratch.index[m];
-      found += r_squared[m] < cutoff_squared ? 1u : 0u;
-    }
-    const std::uint32_t id_i = id_[i];
-    for (std::uint32_t m = 0; m < found; ++m) {
-      const std::uint32_t j = scratch.found[m];
-      const std::uint32_t id_j = id_[j];
-      const double* force = old_contacts_.find(
-          id_i, id_j, row_start_.data(), [&](std::uint32_t e) { return partner_[e]; },
-          [&](std::uint32_t e) { return std::isnan(history_[e]) ? nullptr : &history_[e]; });
-      scratch.partner.push_back(j);
-      scratch.history.push_back(force ? *force : kNotInContact);
-    }
-    scratch.row_length[i - first] = found;
-  }
-}
-
 void ListSystem::resize_entries(std::size_t entries) {
   partner_.resize(entries);
   history_.resize(entries);
 }
 
 void ListSystem::join_entries(int thread, std::size_t first_entry) {
-  const RowScratch& s = row_scratch_[static_cast<std::size_t>(thread)];
+  const ListRows::Rows& s = rows_.rows(thread);
   std::copy(s.partner.begin(), s.partner.end(), partner_.begin() + static_cast<std::ptrdiff_t>(first_entry));
   std::copy(s.history.begin(), s.history.end(), history_.begin() + static_cast<std::ptrdiff_t>(first_entry));
   // The build references of the range's particles.

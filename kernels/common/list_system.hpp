@@ -142,9 +142,9 @@ class ListSystem : public ListChassis<ListSystem> {
   [[nodiscard]] std::uint32_t id_of(std::size_t k) const noexcept { return id_[k]; }
   void swap_spares();
   void move_particles(int thread);
-  void build_rows(int thread, double offset);
-  [[nodiscard]] const std::vector<std::uint32_t>& row_lengths(int thread) const {
-    return row_scratch_[static_cast<std::size_t>(thread)].row_length;
+  [[nodiscard]] std::uint32_t old_partner(std::uint32_t entry) const noexcept { return partner_[entry]; }
+  [[nodiscard]] const double* old_force(std::uint32_t entry) const noexcept {
+    return history_[entry] == history_[entry] ? &history_[entry] : nullptr;  // NaN: not in contact
   }
   void resize_entries(std::size_t entries);
   void join_entries(int thread, std::size_t first_entry);
@@ -190,38 +190,10 @@ class ListSystem : public ListChassis<ListSystem> {
  private:
   [[nodiscard]] static PairConstants run_constants(const KernelSetup& setup);
 
-  using CellRun = std::pair<std::uint32_t, std::uint32_t>;  // cells [first, second)
-
-  // The cell grid for this many particles (a dilute box gets wider cells) and
-  // the offset-free stencils of its interior cells.
-  void size_cells(std::size_t particles);
-
-  // Sorts a list of cells and merges it into runs of consecutive cells.
-  static void merge_runs(std::vector<std::uint32_t>& cells, std::vector<CellRun>& runs);
-
-  struct RowScratch {
-    std::vector<std::uint32_t> partner;  // this thread's rows, concatenated
-    std::vector<double> history;
-    std::vector<std::uint32_t> row_length;
-    std::vector<std::uint32_t> candidates;                        // cells
-    std::vector<CellRun> runs;                                    // the same, merged
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;  // their storage ranges
-    // Members of the candidate cells: storage index, position, r^2 to one particle.
-    std::vector<std::uint32_t> index;
-    AlignedVector<double> x, y, z, r_squared;
-    std::vector<std::uint32_t> found;  // partners of one row
-  };
-
-  // Candidate-cell runs of every cell away from the z boundary (CSR by cell;
-  // empty for the boundary layers).
-  std::vector<std::uint32_t> stencil_start_;
-  std::vector<CellRun> stencil_runs_;
-
   // Rebuild scratch, reused: the particles' arrays before the move into cell
-  // order (x, y, z, vx, vy, vz), and the rows of each thread.
+  // order (x, y, z, vx, vy, vz).
   std::array<AlignedVector<double>, 6> spare_;
   std::vector<std::uint32_t> spare_id_;
-  std::vector<RowScratch> row_scratch_;  // per thread
 };
 
 static_assert(ChassisLayout<ListSystem>);
