@@ -252,9 +252,11 @@ std::uint64_t AosKernel::evaluate_range(int thread, double offset) {
       relative_velocity.z() = dv.z();
       const double approach = approach_increment(c.separation, r, relative_velocity, dt);
       if constexpr (Sample) c.r_squared = r;
-      const bool in_contact = r < r0;  // else released during this step (corrected events)
-      const pair::PairStep<double> step =
-          pair::contact_step<Model, Events>(e.force, was_in_contact, in_contact, approach, r0 - r, r, law);
+      // Without corrected events a pair beyond r0 was skipped above: in contact
+      // here (a constant the compiler folds).
+      const bool in_contact = Events != ContactEvents::corrected || r < r0;  // else released during this step
+      const pair::PairStep<double> step = pair::contact_step<Model, Events, pair::Branching::branches>(
+          e.force, was_in_contact, in_contact, approach, r0 - r, r, law);
       e.force = step.history;  // read next step only where in contact now
       e.in_contact = in_contact ? 1 : 0;
       c.force = step.applied;

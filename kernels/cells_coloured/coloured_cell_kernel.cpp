@@ -425,9 +425,11 @@ void ColouredCellKernel::evaluate_pairs(const std::uint32_t* __restrict first, c
     const double before = previous_table.find_or(row, partner, previous_stamp, 0.0, known);
     if (r >= r0 && !known) continue;  // corrected events: beyond r0 and not released now
     const double approach = approach_increment(g.separation, r, g.relative_velocity, dt);
-    const bool in_contact = r < r0;  // else released during this step (corrected events)
-    const pair::PairStep<double> step =
-        pair::contact_step<Model, F::events>(before, known, in_contact, approach, r0 - r, r, law);
+    // Without corrected events a pair beyond r0 was skipped above: in contact
+    // here (a constant the compiler folds).
+    const bool in_contact = F::events != ContactEvents::corrected || r < r0;  // else released during this step
+    const pair::PairStep<double> step = pair::contact_step<Model, F::events, pair::Branching::branches>(
+        before, known, in_contact, approach, r0 - r, r, law);
     if (in_contact) {
       if (!next_table.append(row, partner, step.history, next_stamp)) {
         unit.overflow.push_back({row, partner, step.history});

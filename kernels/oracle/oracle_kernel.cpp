@@ -93,8 +93,10 @@ void OracleKernel::evaluate_contacts(double offset, StepSample* sample) {
     const Vec3 dv = relative_velocity<Features::sheared>(setup_.box, velocity_[i], velocity_[j], sep.image_z);
     const double approach = approach_increment(sep.vector, r, dv, setup_.dt);
     const Vec3 normal = sep.vector / r;
-    const bool in_contact = r < r0;  // else released during this step (corrected events)
-    const pair::PairStep<double> step = pair::contact_step<Features::model, Events>(
+    // Without corrected events a pair beyond r0 was skipped above: in contact
+    // here (a constant the compiler folds).
+    const bool in_contact = Events != ContactEvents::corrected || r < r0;  // else released during this step
+    const pair::PairStep<double> step = pair::contact_step<Features::model, Events, pair::Branching::branches>(
         known ? previous->second : 0.0, known, in_contact, approach, r0 - r, r, law);
     if (in_contact) next_history.emplace_hint(next_history.end(), key, step.history);
     const double applied = step.applied;

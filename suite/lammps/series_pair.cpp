@@ -321,8 +321,8 @@ void SeriesGranularPair::evaluate(bool advance_history) {
         const Vec3 dv(v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]);
         const double approach = approach_increment(d, r, dv, dt);
         law.contact_distance = r0;
-        const pair::PairStep<double> step =
-            pair::contact_step<model, Events>(previous, known, r < r0, approach, r0 - r, r, law);
+        const pair::PairStep<double> step = pair::contact_step<model, Events, pair::Branching::branches>(
+            previous, known, r < r0, approach, r0 - r, r, law);
         contact_force = step.history;
         applied = step.applied;
       } else {

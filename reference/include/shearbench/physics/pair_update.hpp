@@ -8,7 +8,8 @@
 // or a vector of lanes (std::experimental::simd, as the simd kernels use), and
 // is branch-free: a choice is a select(mask, a, b), so that one source compiles
 // to the scalar oracle, to the loops the compiler vectorises (soa) and to
-// explicit vectors (simd, simd-float). A mask is a bool for a scalar and the
+// explicit vectors (simd, simd-float); contact_step's Branching::branches is
+// the one exception, for scalar loops. A mask is a bool for a scalar and the
 // simd's mask type for lanes. The order of the operations within each
 // expression is part of the definition, as the kernels wrote it out by hand
 // before. What the source does not fix is which product of a sum a*b + c*d the
@@ -256,7 +257,17 @@ struct PairStep {
 //                          with corrected events, else 0; history unused;
 // - neither: applied = 0 (a pair a loop keeps as a candidate without contact).
 // `previous` is not read where the pair is new (it may be NaN or stale there).
-template <ContactModel Model, ContactEvents Events, class T, class Mask>
+//
+// Branching::selects computes both corrections of the corrected events and
+// keeps the one that applies: branch-free, for lanes and for the loops the
+// compiler vectorises (a division under a condition keeps a loop scalar).
+// Branching::branches computes only the correction that applies, for a scalar
+// loop that is not vectorised: there the two divisions per pair of the
+// branch-free form cost a third of the step (aos and cells-coloured with
+// exp-event, measured). The values are the same expressions either way.
+enum class Branching { selects, branches };
+
+template <ContactModel Model, ContactEvents Events, Branching How = Branching::selects, class T, class Mask>
 [[nodiscard]] SHEARBENCH_PAIR_INLINE PairStep<T> contact_step(const T& previous, const Mask& known,
                                                               const Mask& in_contact, const T& approach,
                                                               const T& overlap, const T& r,
@@ -271,12 +282,16 @@ template <ContactModel Model, ContactEvents Events, class T, class Mask>
     // For a known contact, what f would have become over the step.
     const T force =
         series_force<Events>(select(known, previous, zero), approach, overlap, new_contact, T(law.decay), T(law.gain));
-    if constexpr (Events == ContactEvents::corrected) {
+    if constexpr (Events != ContactEvents::corrected) {
+      return {force, select(in_contact, force, zero)};
+    } else if constexpr (How == Branching::branches) {
+      static_assert(std::is_same_v<Mask, bool>, "Branching::branches is for scalar loops");
+      if (in_contact) return {force, known ? force : T(force + start_correction<T>(approach, overlap, law.stiffness))};
+      return {force, known ? release_correction<T>(previous, force, approach, r, law.contact_distance) : zero};
+    } else {
       const T start = select(new_contact, start_correction<T>(approach, overlap, law.stiffness), zero);
       const T release = select(known, release_correction<T>(previous, force, approach, r, law.contact_distance), zero);
       return {force, select(in_contact, T(force + start), release)};
-    } else {
-      return {force, select(in_contact, force, zero)};
     }
   }
 }
