@@ -4,10 +4,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -558,6 +563,131 @@ TEST(CommandLine, CrosscheckPrintsEveryKernelAndPasses) {
     }
   }
   EXPECT_EQ(outcome.output.find("EXCEEDS"), std::string::npos) << outcome.output;
+}
+
+// Integers are decimal everywhere: a leading zero is not octal (CLI11 would
+// read "0256" as 174 and "010" as 8).
+TEST(IntegerOptions, ALeadingZeroIsDecimal) {
+  const Outcome outcome =
+      run("shear --n 040 --phi 0.2 --steps 0020 --sample-every 010 --seed 010 --packing-sweeps 010 --dump-every 00 "
+          "--json --quiet");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  const auto json = nlohmann::json::parse(outcome.output);
+  EXPECT_EQ(json["parameters"]["n"], 40);
+  EXPECT_EQ(json["parameters"]["steps"], 20);
+  EXPECT_EQ(json["parameters"]["sample_every"], 10);
+  EXPECT_EQ(json["parameters"]["seed"], 10);
+  EXPECT_EQ(json["parameters"]["packing_sweeps"], 10);
+}
+
+// The largest value of a documented range is accepted as itself (CLI11's own
+// conversion refused 2^64 - 1 as "-1").
+TEST(IntegerOptions, TheTopOfTheRangeIsAccepted) {
+  const Outcome outcome =
+      run("shear --n 32 --phi 0.3 --steps 20 --packing-sweeps 10 --checkpoint-every "
+          "18446744073709551615 --seed 18446744073709551615 --json --quiet");
+  ASSERT_EQ(outcome.status, 0) << outcome.output;
+  EXPECT_EQ(nlohmann::json::parse(outcome.output)["parameters"]["seed"].get<std::uint64_t>(),
+            std::numeric_limits<std::uint64_t>::max());
+}
+
+// Every integer option of every command goes through the one decimal
+// validator (integer_option.hpp), whose range its help shows after the type
+// ("UINT:INT in [lo, hi]"); a bare INT or UINT is an option CLI11 converts
+// itself, with base detection and wrap-around.
+TEST(IntegerOptions, EveryIntegerOptionOfEveryCommandHasTheDecimalValidator) {
+  const Outcome top = run("--help");
+  ASSERT_EQ(top.status, 0) << top.output;
+  const std::size_t at = top.output.find("Subcommands:");
+  ASSERT_NE(at, std::string::npos) << top.output;
+  std::vector<std::string> commands;
+  std::istringstream lines(top.output.substr(at));
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string word;
+    if (words >> word) commands.push_back(word);
+  }
+  ASSERT_GE(commands.size(), 10u) << top.output;
+  const std::regex option_line(R"(^\s+-)");
+  const std::regex bare_integer(R"(\s(U?INT)(=\S*)?(\s{2,}|$))");
+  int integer_options = 0;
+  for (const std::string& command : commands) {
+    const Outcome help = run(command + " --help");
+    ASSERT_EQ(help.status, 0) << command << "\n" << help.output;
+    std::istringstream text(help.output);
+    while (std::getline(text, line)) {
+      if (!std::regex_search(line, option_line)) continue;
+      EXPECT_FALSE(std::regex_search(line, bare_integer)) << command << ": " << line;
+      integer_options += line.find("INT in [") != std::string::npos ? 1 : 0;
+    }
+  }
+  EXPECT_GE(integer_options, 20) << "the integer options found";
+}
+
+// A tiny study (two points, N = 32, the oracle) as a file.
+std::string tiny_study(const std::string& dt) {
+  return "name = \"tiny\"\nkind = \"shear\"\n[particles]\ncount = 32\nvolume_fraction = 0.3\npacking_sweeps = 50\n"
+         "[contact]\nmodel = \"series\"\nstiffness = 1.0\nrestitution = 0.8\n[flow]\nshear_rate = 1e-2\n[time]\ndt = " +
+         dt +
+         "\nsteps = 100\n[sampling]\nprofile_bins = 4\n[run]\nkernel = \"oracle\"\noutput = \"unused\"\n"
+         "[study]\nvolume_fractions = [0.3]\nshear_rates = [0.02, 0.05]\nstrain = 0.2\nwindow_strain = 0.1\n";
+}
+
+// A CSV table without one of its columns (by its header name).
+std::string without_column(const std::string& csv, const std::string& name) {
+  std::istringstream lines(csv);
+  std::string line, result;
+  std::ptrdiff_t drop = -1;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> fields;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    if (drop < 0) drop = std::find(fields.begin(), fields.end(), name) - fields.begin();
+    if (drop < static_cast<std::ptrdiff_t>(fields.size())) fields.erase(fields.begin() + drop);
+    for (std::size_t k = 0; k < fields.size(); ++k) result += (k ? "," : "") + fields[k];
+    result += "\n";
+  }
+  return result;
+}
+
+// A changed study never keeps the old results: run, change dt, run again:
+// refused naming the point, the key and both values, nothing rewritten. A
+// damaged summary is named, kept aside and its point recomputed; the other
+// points stay done.
+TEST(CommandLine, AChangedStudyIsRefusedAndADamagedPointIsRecomputed) {
+  const auto dir = scratch("study");
+  std::filesystem::create_directories(dir);
+  const auto study = dir / "study.toml";
+  const auto out = dir / "S";
+  write_text(study, tiny_study("0.02"));
+  const std::string command = "rheology " + study.string() + " --out " + out.string() + " --quiet";
+  ASSERT_EQ(run(command).status, 0);
+  const std::string table = read_text(out / "points.csv");
+  write_text(study, tiny_study("0.01"));
+  const Outcome changed = run(command);
+  EXPECT_EQ(changed.status, 2) << changed.output;
+  EXPECT_NE(changed.output.find("records another scene than the study now gives: dt = 0.02 (now 0.01)"),
+            std::string::npos)
+      << changed.output;
+  EXPECT_NE(read_text(out / "study.toml").find("dt = 0.02"), std::string::npos);
+  EXPECT_EQ(read_text(out / "points.csv"), table);
+
+  write_text(study, tiny_study("0.02"));
+  const auto damaged = out / "phi0.3-e0.8-g0.02-s1" / "summary.json";
+  write_text(damaged, "garbage");
+  const Outcome listed = run("rheology " + study.string() + " --out " + out.string() + " --list");
+  EXPECT_EQ(listed.status, 0) << listed.output;
+  EXPECT_NE(listed.output.find("1 to do"), std::string::npos) << listed.output;
+  EXPECT_NE(listed.output.find(damaged.string() + " does not parse as JSON"), std::string::npos) << listed.output;
+  const Outcome again = run("rheology " + study.string() + " --out " + out.string());
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find(damaged.string() + " does not parse as JSON"), std::string::npos) << again.output;
+  EXPECT_EQ(read_text(damaged.string() + ".damaged"), "garbage");
+  // The same table but for the recomputed point's wall time.
+  EXPECT_EQ(without_column(read_text(out / "points.csv"), "wall_seconds"), without_column(table, "wall_seconds"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -199,7 +199,7 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
   std::filesystem::remove_all(base);
   const PointRunInfo whole = run_rheology_point(point, base / "whole");
   ASSERT_TRUE(whole.finished);
-  EXPECT_TRUE(rheology_point_done(base / "whole"));
+  EXPECT_TRUE(rheology_point_status(base / "whole", point).done);
 
   // Stop after the second window (the progress callback sets the flag; the run
   // stops at the next step boundary and checkpoints there, mid-window).
@@ -209,7 +209,7 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
     if (++windows == 2) stop = true;
   });
   ASSERT_FALSE(first.finished);
-  EXPECT_FALSE(rheology_point_done(base / "parts"));
+  EXPECT_FALSE(rheology_point_status(base / "parts", point).done);
   EXPECT_LT(first.steps_taken, point.scene->steps);
   const PointRunInfo second = run_rheology_point(point, base / "parts");
   ASSERT_TRUE(second.finished);
@@ -222,6 +222,95 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
 }
 
 nlohmann::json json_file(const std::filesystem::path& path) { return nlohmann::json::parse(file_text(path)); }
+
+// The study text with `from` replaced by `to` (a key of the scene changed).
+std::string changed_study(const std::string& from, const std::string& to) {
+  std::string text = study_text(kGrid);
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the study text");
+  return text.replace(at, from.size(), to);
+}
+
+// What rheology_point_status says of a point whose summary records another
+// scene: the refusal's text, or "done" / "to do".
+std::string status_of_changed(const std::filesystem::path& folder, const std::string& from, const std::string& to) {
+  const RheologyStudy changed = parse_rheology_study(changed_study(from, to), "tiny.toml");
+  try {
+    return rheology_point_status(folder, changed.points.front()).done ? "done" : "to do";
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+}
+
+TEST(RheologyPoint, ItIsDoneOnlyForTheSceneItsSummaryRecords) {
+  const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
+  const RheologyPoint& point = study.points.front();
+  const std::filesystem::path folder =
+      std::filesystem::path(::testing::TempDir()) / ("shearbench-changed-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  EXPECT_FALSE(rheology_point_status(folder, point).done);  // not run
+  ASSERT_TRUE(run_rheology_point(point, folder).finished);
+  ASSERT_TRUE(rheology_point_status(folder, point).done);
+  // Each changed key is named with both values (the same point id throughout).
+  const std::string dt = status_of_changed(folder, "dt = 0.02", "dt = 0.01");
+  EXPECT_NE(dt.find("point " + point.id), std::string::npos) << dt;
+  EXPECT_NE(dt.find("records another scene than the study now gives: dt = 0.02 (now 0.01)"), std::string::npos) << dt;
+  EXPECT_NE(
+      status_of_changed(folder, "kernel = \"oracle\"", "kernel = \"aos\"").find("kernel = \"oracle\" (now \"aos\")"),
+      std::string::npos);
+  EXPECT_NE(status_of_changed(folder, "restitution = 0.8\n", "restitution = 0.8\nscheme = \"exp-event\"\n")
+                .find("scheme = \"exp-touch\" (now \"exp-event\")"),
+            std::string::npos);
+  EXPECT_NE(
+      status_of_changed(folder, "packing_sweeps = 50", "packing_sweeps = 60").find("packing_sweeps = 50 (now 60)"),
+      std::string::npos);
+  EXPECT_NE(status_of_changed(folder, "count = 32", "count = 36").find("n = 32 (now 36)"), std::string::npos);
+  EXPECT_NE(status_of_changed(folder, "strain = 0.4", "strain = 0.5").find("strain = 0.4 (now 0.5)"),
+            std::string::npos);
+  // The thread count changes no result: still done.
+  EXPECT_EQ(status_of_changed(folder, "kernel = \"oracle\"", "kernel = \"oracle\"\nthreads = 1"), "done");
+  std::filesystem::remove_all(folder);
+}
+
+TEST(RheologyPoint, ADamagedSummaryIsNamedAndItsPointRecomputedFromTheCheckpoint) {
+  const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
+  const RheologyPoint& point = study.points.front();
+  const std::filesystem::path folder =
+      std::filesystem::path(::testing::TempDir()) / ("shearbench-damaged-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  ASSERT_TRUE(run_rheology_point(point, folder).finished);
+  const std::filesystem::path summary = folder / "summary.json";
+  const std::string good = file_text(summary);
+  const std::string analysis = analysis_text(folder);
+  const auto damage_of = [&](const std::string& text) {
+    std::filesystem::remove_all(summary);
+    std::ofstream(summary) << text;
+    const PointStatus status = rheology_point_status(folder, point);
+    EXPECT_FALSE(status.done) << text;
+    return status.damage;
+  };
+  EXPECT_NE(damage_of("garbage").find(summary.string() + " does not parse as JSON"), std::string::npos);
+  EXPECT_NE(damage_of("").find("does not parse as JSON"), std::string::npos);
+  EXPECT_NE(damage_of("{}").find("is not point " + point.id + "'s"), std::string::npos);
+  EXPECT_NE(damage_of("[1]").find("is not a JSON object"), std::string::npos);
+  nlohmann::json wrong_type = nlohmann::json::parse(good);
+  wrong_type["parameters"]["phi"] = "abc";
+  EXPECT_NE(damage_of(wrong_type.dump()).find("records parameters.phi = \"abc\", not a number"), std::string::npos);
+  nlohmann::json no_stress = nlohmann::json::parse(good);
+  no_stress.erase("stress");
+  EXPECT_NE(damage_of(no_stress.dump()).find("lacks \"stress\""), std::string::npos);
+  std::filesystem::remove_all(summary);
+  std::filesystem::create_directory(summary);
+  EXPECT_NE(rheology_point_status(folder, point).damage.find("is not a file"), std::string::npos);
+  // Recomputed from its checkpoint (at the run's end): the same analysis.
+  std::filesystem::remove_all(summary);
+  const PointRunInfo again = run_rheology_point(point, folder);
+  ASSERT_TRUE(again.finished);
+  EXPECT_EQ(again.steps_taken, 0u);
+  EXPECT_TRUE(rheology_point_status(folder, point).done);
+  EXPECT_EQ(analysis_text(folder), analysis);
+  std::filesystem::remove_all(folder);
+}
 
 TEST(RheologyPoint, ItsSummaryNamesEveryBuildThatRanPartOfItInOrder) {
   const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");

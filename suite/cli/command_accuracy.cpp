@@ -22,6 +22,7 @@
 #include <shearbench/analysis/shear_accuracy.hpp>
 
 #include "commands.hpp"
+#include "integer_option.hpp"
 #include "scene_options.hpp"
 
 namespace shearbench::cli {
@@ -99,8 +100,12 @@ void add_accuracy_command(CLI::App& app) {
       "Errors of e and T_c of the binary collision for every contact scheme and precision, against dt, "
       "T_n/T_r and the touch phase (mean and worst over random phases), with observed orders (CSV)");
   command->add_option("--out", options->out, "Output folder")->capture_default_str();
-  command->add_option("--phases", options->grid.phases, "Random touch phases per point, >= 1")->capture_default_str();
-  command->add_option("--seed", options->grid.seed, "Seed of the phases")->capture_default_str();
+  command->add_option("--phases", options->grid.phases, "Random touch phases per point, >= 1")
+      ->transform(int_in("phases", 1))
+      ->capture_default_str();
+  command->add_option("--seed", options->grid.seed, "Seed of the phases")
+      ->transform(integer_in("seed", 0))
+      ->capture_default_str();
   command->add_option("--ratios", options->grid.ratios, "T_n/T_r values, each in [0, 0.54]");
   command->add_option("--steps", options->grid.steps, "dt/T_n values, each in (0, 0.1]");
   command->add_flag("--shear", options->shear,
@@ -115,7 +120,9 @@ void add_accuracy_command(CLI::App& app) {
   add_shear_scene_options(*command, options->shear_box, kBoxOptions | kShearRateOption, "--shear: ");
   command->add_option("--strain", options->shear_study.strain, "--shear: strain of each run")->capture_default_str();
   command->add_option("--kernel", scene.kernel, "--shear: contact kernel")->capture_default_str();
-  command->add_option("--threads", scene.threads, "--shear: OpenMP threads")->capture_default_str();
+  command->add_option("--threads", scene.threads, "--shear: OpenMP threads")
+      ->transform(int_in("threads", 1))
+      ->capture_default_str();
   command->add_option("--schemes", options->shear_study.schemes, "--shear: schemes compared with the reference");
   command->add_option("--shear-steps", options->shear_study.steps, "--shear: dt/T_n values compared");
   command->callback([options] {

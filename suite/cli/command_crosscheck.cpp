@@ -79,10 +79,10 @@ void add_crosscheck_command(CLI::App& app) {
   add_shear_scene_options(*command, options->box,
                           kBoxOptions | kModelOption | kShearRateOption | kTimeStepOption | kPackingOptions);
   command->add_option("--steps", scene.steps, "Steps compared (the tolerance grows in proportion)")
-      ->check(integer_in("steps", 1))
+      ->transform(integer_in("steps", 1))
       ->capture_default_str();
   command->add_option("--prepare", options->prepare_steps, "Oracle steps that build contacts first")
-      ->check(integer_in("preparation steps", 0))
+      ->transform(integer_in("preparation steps", 0))
       ->capture_default_str();
   command->callback([options] {
     ShearScene s = options->box.with_law();

@@ -14,6 +14,7 @@
 #include <shearbench/io/validate.hpp>
 
 #include "commands.hpp"
+#include "integer_option.hpp"
 #include "curve_table.hpp"
 #include "scene_options.hpp"
 
@@ -64,7 +65,8 @@ void add_curves_command(CLI::App& app) {
   add_model_option(*command, options->model);
   command->add_option("--min-ratio", options->min_ratio, "Smallest T_n/T_r (default 0)");
   command->add_option("--max-ratio", options->max_ratio, "Largest T_n/T_r (default 0.6 series, 4 parallel)");
-  command->add_option("--points", options->points, "Number of evenly spaced ratios (default 601 series, 801 parallel)");
+  command->add_option("--points", options->points, "Number of evenly spaced ratios (default 601 series, 801 parallel)")
+      ->transform(int_in("points", 2));
   command->add_option("--out", options->out, "Write to this file (atomically) instead of standard output");
   command->callback([options] {
     CurveRange range = default_curve_range(options->model);

@@ -3,6 +3,8 @@
 // one or more side by side (shearbench/runs/study_runner.hpp), then the study's tables.
 
 #include <algorithm>
+#include <filesystem>
+#include <map>
 #include <optional>
 #include <regex>
 #include <stdexcept>
@@ -19,6 +21,7 @@
 #include <shearbench/runs/study_runner.hpp>
 
 #include "commands.hpp"
+#include "integer_option.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -49,19 +52,25 @@ void run_study(const Options& options) {
   if (selected.empty())
     throw std::invalid_argument(fmt::format("--only '{}' matches no point of the study", options.only));
 
+  // Every point of the study, selected or not: one whose summary records
+  // another scene refuses the study (rheology_point_status), since the tables
+  // cover them all.
+  std::map<std::string, PointStatus> status;
+  for (const RheologyPoint& p : study.points) status[p.id] = rheology_point_status(out / p.id, p);
   double total_work = 0.0, pending_work = 0.0;
   std::vector<const RheologyPoint*> pending;
   for (const RheologyPoint* p : selected) {
     total_work += particle_steps(*p);
-    if (!rheology_point_done(out / p->id)) {
+    if (!status[p->id].done) {
       pending.push_back(p);
       pending_work += particle_steps(*p);
     }
   }
   if (options.list) {
     for (const RheologyPoint* p : selected) {
+      const PointStatus& s = status[p->id];
       fmt::print("{:<34} {:>12} steps {:>10.3g} particle-steps  {}\n", p->id, p->scene->steps, particle_steps(*p),
-                 rheology_point_done(out / p->id) ? "done" : "to do");
+                 s.done ? "done" : (s.damage.empty() ? "to do" : "to do: " + s.damage));
     }
     fmt::print("{} points, {} to do: {:.3g} of {:.3g} particle-steps\n", selected.size(), pending.size(), pending_work,
                total_work);
@@ -72,6 +81,17 @@ void run_study(const Options& options) {
   StopOnSignal stop_on_signal(true);
   OutputLock lock(out, kFolderLockName, "study folder " + out.string());
   write_file_atomically(out / "study.toml", study.source);
+  // A damaged summary is kept aside, named, and its point recomputed from its checkpoint.
+  for (const RheologyPoint* p : pending) {
+    const PointStatus& s = status[p->id];
+    if (s.damage.empty()) continue;
+    const std::filesystem::path summary = out / p->id / "summary.json";
+    const std::filesystem::path aside = out / p->id / "summary.json.damaged";
+    std::filesystem::remove_all(aside);
+    std::filesystem::rename(summary, aside);
+    fmt::print(stderr, "rheology: point {}: {}; kept as {} and recomputed from its checkpoint\n", p->id, s.damage,
+               aside.string());
+  }
 
   const StudyRun run = run_study_points(
       study, pending, out, options.jobs, selected.size() - pending.size(), stop_on_signal.requested(),
@@ -110,7 +130,8 @@ void add_rheology_command(CLI::App& app) {
       "rheology", "Run a rheology study (suite/studies/README.md): every point a resumable run in its own folder");
   command->add_option("study", options->study, "study file (a scene file with a [study] table)")->required();
   command->add_option("--out", options->out, "output folder (default: the study's run.output)");
-  command->add_option("--jobs", options->jobs, "points run side by side, one thread each (1..64)");
+  command->add_option("--jobs", options->jobs, "points run side by side, one thread each (1..64)")
+      ->transform(integer_in("--jobs", 1, 64));
   command->add_option("--only", options->only, "run only the points whose id matches this regular expression");
   command->add_flag("--list", options->list, "list the points, their cost and which are done; run nothing");
   command->add_flag("--quiet", options->quiet, "no progress lines");

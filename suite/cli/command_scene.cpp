@@ -20,6 +20,7 @@
 
 #include "benchmark_table_option.hpp"
 #include "commands.hpp"
+#include "integer_option.hpp"
 
 namespace shearbench::cli {
 namespace {
@@ -41,14 +42,17 @@ void add_scene_options(CLI::App& command, SceneOptions& o) {
       ->required()
       ->check(CLI::ExistingFile);
   command.add_option("--kernel", o.kernel, "Use this kernel instead of the planned one");
-  command.add_option("--threads", o.threads, "Use this many threads instead of the planned number");
+  command.add_option("--threads", o.threads, "Use this many threads instead of the planned number")
+      ->transform(int_in("threads", 1));
   command
       .add_option("--precision", o.precision,
                   "Precision of the pair arithmetic instead of the scene's run.precision: double, float, or auto "
                   "(the planner chooses); with --kernel, that kernel's twin in this precision")
       ->check(CLI::IsMember({"double", "float", "auto"}));
-  command.add_option("--steps", o.steps,
-                     "Run this many steps instead of the scene's time.steps (the warm-up keeps its share)");
+  command
+      .add_option("--steps", o.steps,
+                  "Run this many steps instead of the scene's time.steps (the warm-up keeps its share)")
+      ->transform(integer_in("steps", 1));
   add_benchmarks_option(command, o.benchmarks);
   command.add_flag("--json", o.json, "Print JSON");
 }

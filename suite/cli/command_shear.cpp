@@ -22,6 +22,7 @@
 
 #include "benchmark_table_option.hpp"
 #include "commands.hpp"
+#include "integer_option.hpp"
 #include "scene_options.hpp"
 
 namespace shearbench::cli {
@@ -47,13 +48,14 @@ void add_shear_command(CLI::App& app) {
                           kBoxOptions | kModelOption | kSchemeOption | kShearRateOption | kTimeStepOption |
                               kLengthOptions | kPackingOptions);
   command->add_option("--warmup", scene.warmup_steps, "Steps before averaging starts")
-      ->check(integer_in("warm-up steps", 0))
+      ->transform(integer_in("warm-up steps", 0))
       ->capture_default_str();
   command->add_option("--kernel", options->kernel,
                       "Contact kernel (see `shearbench kernels`); default: the planner's choice from the "
                       "benchmark table (as `shearbench plan`, --benchmarks), in double precision");
   add_benchmarks_option(*command, options->benchmarks);
-  command->add_option("--threads", options->threads, "OpenMP threads; default: the planner's choice");
+  command->add_option("--threads", options->threads, "OpenMP threads; default: the planner's choice")
+      ->transform(int_in("threads", 1));
   command->add_option("--out", options->out,
                       "Write stress_series.csv, velocity_profile.csv, summary.json and scene.toml (the run as a scene "
                       "file, for `shearbench run`) here");
@@ -61,7 +63,7 @@ void add_shear_command(CLI::App& app) {
                       "Checkpoint file: resumed from when it exists, written every --checkpoint-every steps, at "
                       "the end, and on SIGINT/SIGTERM (then the run stops with status 130)");
   command->add_option("--checkpoint-every", options->checkpoint_every, "Steps between checkpoints")
-      ->check(integer_in("checkpoint interval", 1))
+      ->transform(integer_in("checkpoint interval", 1))
       ->capture_default_str();
   add_dump_option(*command, options->dump_every);
   command->add_flag("--no-stability-check", options->no_stability_check,

@@ -63,6 +63,7 @@ inline CLI::Option* add_dump_option(CLI::App& command, std::uint64_t& every) {
                   "Write the particles (id, radius, position, velocity, force, contacts) and the Lees-Edwards box "
                   "every N steps and at step 0 to configurations.xyz in the output folder (extended XYZ, for OVITO "
                   "or ASE); 0: none")
+      ->transform(integer_in("dump interval", 0))
       ->capture_default_str();
 }
 
@@ -103,7 +104,7 @@ inline void add_shear_scene_options(CLI::App& command, ShearSceneOptions& option
   const auto help = [&](const std::string& text) { return help_prefix + text; };
   if (which & kBoxOptions) {
     command.add_option("--n", scene.particles, help("Number of particles N"))
-        ->check(integer_in("particles N", 2, kMaxParticles))
+        ->transform(integer_in("particles N", 2, kMaxParticles))
         ->capture_default_str();
     command
         .add_option("--phi", scene.volume_fraction,
@@ -122,13 +123,13 @@ inline void add_shear_scene_options(CLI::App& command, ShearSceneOptions& option
   if (which & kTimeStepOption) command.add_option("--dt", scene.dt, help("Time step dt/T_n"))->capture_default_str();
   if (which & kLengthOptions) {
     command.add_option("--steps", scene.steps, help("Number of steps"))
-        ->check(integer_in("steps", 1))
+        ->transform(integer_in("steps", 1))
         ->capture_default_str();
     command
         .add_option("--sample-every", scene.sample_every,
                     help("Steps between stress samples, in [1, steps - warmup] (a sample must fall after the "
                          "warm-up)"))
-        ->check(integer_in("sample interval", 1))
+        ->transform(integer_in("sample interval", 1))
         ->capture_default_str();
   }
   if (which & kPackingOptions) {
@@ -136,10 +137,11 @@ inline void add_shear_scene_options(CLI::App& command, ShearSceneOptions& option
         .add_option("--contact-distance", scene.law.contact_distance, help("r0/a, in [2, 4] (2 + 2h for a coating h)"))
         ->capture_default_str();
     command.add_option("--seed", scene.seed, help("Seed of the initial packing"))
-        ->check(integer_in("seed", 0))
+        ->transform(integer_in("seed", 0))
         ->capture_default_str();
     command.add_option("--skin", scene.skin, help("Neighbour-list skin / a"))->capture_default_str();
     command.add_option("--packing-sweeps", scene.packing_sweeps, help("Random trial moves per particle when packing"))
+        ->transform(int_in("packing sweeps", 0))
         ->capture_default_str();
   }
 }

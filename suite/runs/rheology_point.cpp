@@ -365,16 +365,7 @@ nlohmann::json analyse(const RheologyPoint& point, const ShearRun& run, const Po
       {"units", fmt::format("a = {}, m = {}, T_n = {}; stress in m/(a T_n^2), tension positive; P compression positive",
                             scene.radius, scene.mass, time_unit)},
       // Every field of the scene (scene_fields.hpp), then the point's own.
-      {"parameters",
-       [&] {
-         nlohmann::json parameters = scene_parameters_json(scene);
-         parameters["restitution"] = point.restitution;
-         parameters["ratio"] = scene.law.ratio(scene.mass);
-         parameters["shear_rate_times_Tn"] = scene.shear_rate * time_unit;
-         parameters["strain"] = point.strain;
-         parameters["box_side"] = side;
-         return parameters;
-       }()},
+      {"parameters", point_parameters_json(point)},
       {"steady_state",
        {{"rule", "MSER-5 on sigma_xz; averages end at a shear band's onset"},
         {"from_strain", cut < samples.size() ? nlohmann::json(strain_of(samples[cut].step)) : nlohmann::json(nullptr)},
@@ -427,8 +418,77 @@ std::string order_csv(const PointRecord& record, const ShearScene& scene) {
 
 }  // namespace
 
-bool rheology_point_done(const std::filesystem::path& folder) {
-  return std::filesystem::exists(folder / "summary.json");
+nlohmann::json point_parameters_json(const RheologyPoint& point) {
+  const ShearScene& scene = *point.scene;
+  nlohmann::json parameters = scene_parameters_json(scene);
+  parameters["restitution"] = point.restitution;
+  parameters["ratio"] = scene.law.ratio(scene.mass);
+  parameters["shear_rate_times_Tn"] = scene.shear_rate * scene.spring_time();
+  parameters["strain"] = point.strain;
+  parameters["box_side"] = scene.box_side();
+  return parameters;
+}
+
+PointStatus rheology_point_status(const std::filesystem::path& folder, const RheologyPoint& point) {
+  namespace fs = std::filesystem;
+  const fs::path path = folder / "summary.json";
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (!fs::exists(status)) return {};
+  const auto damaged = [&](const std::string& what) { return PointStatus{false, path.string() + " " + what}; };
+  if (!fs::is_regular_file(status)) return damaged("is not a file");
+  nlohmann::json summary;
+  try {
+    std::ifstream in(path);
+    summary = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    return damaged(fmt::format("does not parse as JSON ({})", e.what()));
+  }
+  if (!summary.is_object()) return damaged("is not a JSON object");
+  if (!summary.contains("point") || summary["point"] != point.id) {
+    return damaged(fmt::format("is not point {}'s (its \"point\" is {})", point.id,
+                               summary.contains("point") ? summary["point"].dump() : "missing"));
+  }
+  // The objects the study's tables read (rheology_tables.cpp): each present,
+  // an object or (where a point has no such result) null.
+  for (const char* key : {"parameters", "stress", "steady_state", "dimensionless", "effective_viscosity", "anisotropy",
+                          "band", "order", "constitutive", "cost"}) {
+    if (!summary.contains(key)) return damaged(fmt::format("lacks \"{}\"", key));
+    if (!summary[key].is_object() && !summary[key].is_null())
+      return damaged(fmt::format("\"{}\" is not an object", key));
+  }
+  if (!summary["parameters"].is_object() || !summary["stress"].is_object()) {
+    return damaged("has no parameters or stresses");
+  }
+  for (const char* part : {"total", "collisional", "streaming"}) {
+    if (!summary["stress"].contains(part) || !summary["stress"][part].is_object()) {
+      return damaged(fmt::format("lacks the {} stress", part));
+    }
+  }
+  // The recorded scene against the study's. A key the summary lacks was not
+  // recorded when the point ran (summaries written before the field existed)
+  // and is not compared.
+  const nlohmann::json& recorded = summary["parameters"];
+  const nlohmann::json expected = point_parameters_json(point);
+  std::string differences;
+  for (const auto& [key, value] : expected.items()) {
+    if (key == "threads" || !recorded.contains(key)) continue;
+    const nlohmann::json& was = recorded[key];
+    const bool same_kind = (was.is_number() && value.is_number()) || was.type() == value.type();
+    if (!same_kind) {
+      return damaged(fmt::format("records parameters.{} = {}, not a {}", key, was.dump(), value.type_name()));
+    }
+    // Numbers compared across JSON's integer and float kinds.
+    if (was != value)
+      differences += fmt::format("{}{} = {} (now {})", differences.empty() ? "" : ", ", key, was.dump(), value.dump());
+  }
+  if (!differences.empty()) {
+    throw std::invalid_argument(
+        fmt::format("point {}: {} records another scene than the study now gives: {}. Its results are of another "
+                    "point: remove the folder {} to recompute it with the study's values, or restore the study file",
+                    point.id, path.string(), differences, folder.string()));
+  }
+  return {true, {}};
 }
 
 namespace {

@@ -16,6 +16,7 @@
 #include <shearbench/reference/kinetic_theory.hpp>
 #include <shearbench/io/atomic_file.hpp>
 #include <shearbench/analysis/constitutive_fit.hpp>
+#include <shearbench/runs/rheology_point.hpp>
 #include <shearbench/analysis/friction_law.hpp>
 
 namespace shearbench {
@@ -76,7 +77,7 @@ std::string points_table(const RheologyStudy& study, const std::filesystem::path
   };
   for (const RheologyPoint& point : study.points) {
     const std::filesystem::path path = out / point.id / "summary.json";
-    if (!std::filesystem::exists(path)) continue;
+    if (!rheology_point_status(out / point.id, point).done) continue;
     const nlohmann::json s = read_summary(path);
     const auto& p = s["parameters"];
     const auto& total = s["stress"]["total"];
@@ -166,7 +167,7 @@ std::string constitutive_fits(const RheologyStudy& study, const std::filesystem:
   std::map<std::pair<double, double>, std::vector<nlohmann::json>> groups;
   for (const RheologyPoint& point : study.points) {
     const std::filesystem::path path = out / point.id / "summary.json";
-    if (!std::filesystem::exists(path)) continue;
+    if (!rheology_point_status(out / point.id, point).done) continue;
     groups[{point.scene->volume_fraction, point.restitution}].push_back(read_summary(path));
   }
   std::string csv =

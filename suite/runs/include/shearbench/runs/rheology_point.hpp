@@ -24,13 +24,34 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include <shearbench/runs/rheology_study.hpp>
 
 namespace shearbench {
 
-// True when the folder's summary.json exists (the point is done).
-[[nodiscard]] bool rheology_point_done(const std::filesystem::path& folder);
+// Whether a point's folder holds its results (suite/studies/README.md, "When
+// a point is done"): done when its summary.json parses, is this point's, has
+// the keys the study's tables read, and records this point's scene. A summary
+// that is missing is "to do"; one that is damaged (not a file, not JSON, not
+// this point's, keys missing or of another type) is "to do" with `damage`
+// saying what is wrong with which file, and is recomputed from the point's
+// checkpoint. A summary that records another value of a scene field than the
+// study now gives (N, phi, dt, scheme, kernel, strain, ...; not the thread
+// count, which changes no result) throws std::invalid_argument naming the
+// point, the key and both values: its results are of another point.
+struct PointStatus {
+  bool done = false;
+  std::string damage;  // empty unless a present summary.json does not count
+};
+[[nodiscard]] PointStatus rheology_point_status(const std::filesystem::path& folder, const RheologyPoint& point);
+
+// The parameters a point's summary records: every scene field
+// (scene_parameters_json) and the point's own (restitution, T_n/T_r,
+// gamma T_n, strain, box side).
+[[nodiscard]] nlohmann::json point_parameters_json(const RheologyPoint& point);
 
 struct PointRunInfo {
   std::uint64_t steps_taken = 0;  // by this call
