@@ -631,5 +631,34 @@ TEST_F(FileSafety, SigintWithoutACheckpointLeavesNoFolder) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A signal during the packing (SIGINT, SIGTERM, and SIGHUP, SIGQUIT, SIGUSR1
+// as SIGTERM) stops it within a fraction of a second: exit 130, the lock
+// released, the empty folder removed. The packing here would take minutes.
+TEST_F(FileSafety, ASignalDuringThePackingStopsTheRunAtOnce) {
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1}) {
+    const fs::path out = dir() / ("packing-" + std::to_string(signal));
+    const fs::path log = dir() / ("packing-log-" + std::to_string(signal));
+    const pid_t pid = spawn(
+        words_of("shear --n 256 --phi 0.3 --packing-sweeps 2000000000 --steps 10 --quiet --out " + out.string()), log);
+    ASSERT_GT(pid, 0);
+    for (int k = 0; k < 1000 && !fs::exists(out / ".shearbench.lock"); ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(fs::exists(out / ".shearbench.lock")) << read_file(log);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // well inside the packing
+    const auto sent = std::chrono::steady_clock::now();
+    ASSERT_EQ(kill(pid, signal), 0);
+    int raw = 0;
+    ASSERT_EQ(waitpid(pid, &raw, 0), pid);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    ASSERT_TRUE(WIFEXITED(raw)) << "signal " << signal << " killed it: " << read_file(log);
+    EXPECT_EQ(WEXITSTATUS(raw), 130) << read_file(log);
+    // A liveness bound, not a speed claim: without the check the packing runs on for minutes.
+    EXPECT_LT(seconds, 10.0) << "signal " << signal;
+    EXPECT_TRUE(contains(read_file(log), "stopped during the packing, at sweep ")) << read_file(log);
+    EXPECT_FALSE(fs::exists(out)) << "signal " << signal;
+  }
+}
+
 }  // namespace
 }  // namespace shearbench

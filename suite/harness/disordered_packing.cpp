@@ -198,6 +198,10 @@ Packing disordered_packing(const PackingRequest& request) {
   std::uint64_t done = 0;
   for (; done < kRandomPackingMaxSteps; ++done) {
     progress.update(done);
+    if (request.stop && request.stop->load(std::memory_order_relaxed)) {
+      progress.finish();
+      throw PackingInterrupted(fmt::format("stopped during the packing, at relaxation step {}", done));
+    }
     cells.build(packing.position);
     const Forces f = soft_sphere_forces(packing.position, side, sigma, cells, force);
     // Every pair beyond r0: the fcc packing's guarantee, met.

@@ -167,6 +167,10 @@ Packing random_packing(const PackingRequest& request) {
                     request.progress && Progress::terminal());
   for (int sweep = 0; sweep < request.sweeps; ++sweep) {
     progress.update(static_cast<std::uint64_t>(sweep));
+    if (request.stop && request.stop->load(std::memory_order_relaxed)) {
+      progress.finish();
+      throw PackingInterrupted(fmt::format("stopped during the packing, at sweep {} of {}", sweep, request.sweeps));
+    }
     for (std::uint32_t p = 0; p < n; ++p) {
       Vec3 trial = packing.position[p];
       for (int k = 0; k < 3; ++k) {

@@ -15,11 +15,11 @@
 namespace shearbench {
 
 SystemState initial_shear_state(const CheckedShearScene& checked, double* packing_acceptance, bool progress,
-                                double* largest_overlap) {
+                                double* largest_overlap, const std::atomic<bool>* stop) {
   const ShearScene& scene = *checked;
   const double side = scene.box_side();
-  const Packing packing = initial_packing(
-      {scene.particles, side, scene.law.contact_distance, scene.seed, scene.packing_sweeps, progress, scene.initial});
+  const Packing packing = initial_packing({scene.particles, side, scene.law.contact_distance, scene.seed,
+                                           scene.packing_sweeps, progress, scene.initial, stop});
   if (packing_acceptance) *packing_acceptance = packing.acceptance;
   if (largest_overlap) *largest_overlap = packing.largest_overlap;
   SystemState state;

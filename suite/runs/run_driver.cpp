@@ -17,6 +17,7 @@
 #include <shearbench/io/progress.hpp>
 #include <shearbench/io/stop_on_signal.hpp>
 #include <shearbench/io/validate.hpp>
+#include <shearbench/harness/packing.hpp>
 #include <shearbench/harness/shear_run.hpp>
 #include <shearbench/formats/configuration_dump.hpp>
 #include <shearbench/formats/json_output.hpp>
@@ -63,15 +64,27 @@ RunOutcome run_into_folder(const CheckedShearScene& checked, const RunRequest& r
   if (!request.out.empty()) std::filesystem::create_directories(request.out);
   const bool resuming = !checkpoint.empty() && std::filesystem::exists(checkpoint);
   double acceptance = NAN, overlap = NAN;  // unknown when resuming
+  std::optional<SystemState> initial;
+  if (!resuming) {
+    try {
+      initial = initial_shear_state(checked, &acceptance, request.progress, &overlap, &stop);
+    } catch (const PackingInterrupted& stopped) {
+      RunOutcome o;
+      o.status = RunStatus::interrupted;
+      o.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      o.note = fmt::format("{}; nothing was written (no step had run): rerun the same command to start again",
+                           stopped.what());
+      return o;
+    }
+  }
   ShearRun run = [&] {
     if (resuming) {
       ShearRun resumed = ShearRun::resume(checked, checkpoint);
       if (observer) observer->resumed(resumed);
       return resumed;
     }
-    const SystemState initial = initial_shear_state(checked, &acceptance, request.progress, &overlap);
-    if (observer) observer->started(initial, overlap);
-    return ShearRun(checked, initial);
+    if (observer) observer->started(*initial, overlap);
+    return ShearRun(checked, *initial);
   }();
   const std::uint64_t first_step = run.step();
   ConfigurationDump dump(request.out / kConfigurationDumpFile, s, request.dump_every, run.state(), resuming);

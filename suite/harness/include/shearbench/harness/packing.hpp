@@ -7,7 +7,9 @@
 //   equilibrium there).
 // - random: a disordered packing (disordered_packing below).
 
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include <shearbench/physics/units.hpp>
@@ -25,6 +27,16 @@ struct PackingRequest {
   // (shearbench/io/progress.hpp): N = 10^5 with 1000 sweeps takes tens of seconds.
   bool progress = false;
   InitialState initial = InitialState::fcc;
+  // Checked once per sweep (fcc) or relaxation step (random): when it is set,
+  // the packing stops and throws PackingInterrupted, so that a signal during
+  // a long packing ends the run within a fraction of a second.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+// A packing stopped by PackingRequest::stop; what() says where.
+class PackingInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct Packing {

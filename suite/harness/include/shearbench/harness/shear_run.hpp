@@ -92,8 +92,10 @@ struct ShearResult {
 // Throws std::invalid_argument when the scene cannot be packed.
 // `progress`: the packing's progress on standard error when it is a terminal.
 // `largest_overlap`: the packing's (Packing::largest_overlap; 0 for fcc).
+// `stop`: PackingRequest::stop (the packing throws PackingInterrupted when set).
 [[nodiscard]] SystemState initial_shear_state(const CheckedShearScene& scene, double* packing_acceptance = nullptr,
-                                              bool progress = false, double* largest_overlap = nullptr);
+                                              bool progress = false, double* largest_overlap = nullptr,
+                                              const std::atomic<bool>* stop = nullptr);
 
 // A run that went unstable: a non-finite position, velocity or contact force, a
 // particle outside the box, or a particle lost. what() names the step, the time,

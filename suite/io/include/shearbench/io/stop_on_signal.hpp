@@ -1,25 +1,29 @@
 #pragma once
-// Turns SIGINT and SIGTERM into a request to stop at the next step boundary, so
-// that a long run can write its checkpoint before it exits. Restores the
-// previous handlers when it goes out of scope.
+// Turns SIGINT and SIGTERM, and SIGHUP (a closed terminal), SIGQUIT and
+// SIGUSR1 likewise, into a request to stop at the next step boundary (or sweep
+// of the packing), so that a long run can write its checkpoint and release its
+// folder before it exits. Restores the previous handlers when it goes out of
+// scope.
 
+#include <array>
 #include <atomic>
 #include <csignal>
+#include <cstddef>
 
 namespace shearbench {
 
 class StopOnSignal {
  public:
+  static constexpr std::array<int, 5> kSignals{SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1};
+
   explicit StopOnSignal(bool enabled) : enabled_(enabled) {
     if (!enabled_) return;
     flag().store(false);
-    previous_int_ = std::signal(SIGINT, &StopOnSignal::handle);
-    previous_term_ = std::signal(SIGTERM, &StopOnSignal::handle);
+    for (std::size_t k = 0; k < kSignals.size(); ++k) previous_[k] = std::signal(kSignals[k], &StopOnSignal::handle);
   }
   ~StopOnSignal() {
     if (!enabled_) return;
-    std::signal(SIGINT, previous_int_);
-    std::signal(SIGTERM, previous_term_);
+    for (std::size_t k = 0; k < kSignals.size(); ++k) std::signal(kSignals[k], previous_[k]);
   }
   StopOnSignal(const StopOnSignal&) = delete;
   StopOnSignal& operator=(const StopOnSignal&) = delete;
@@ -34,8 +38,7 @@ class StopOnSignal {
   static void handle(int) noexcept { flag().store(true); }
 
   bool enabled_;
-  void (*previous_int_)(int) = SIG_DFL;
-  void (*previous_term_)(int) = SIG_DFL;
+  std::array<void (*)(int), kSignals.size()> previous_{};
 };
 
 static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
