@@ -224,6 +224,27 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"packing_sweeps_minus_1", "shear --n 32 --quiet --packing-sweeps -1 --out out", 2,
             "packing sweeps = -1 is out of range: it must be an integer in \\[0, 2147483647\\]"},
         Row{"jobs_hex", "rheology study.toml --jobs 0x2 --list", 2, "--jobs = 0x2 is out of range"},
+        // Messages that state the rule that was broken.
+        Row{"scene_name_empty",
+            "plan scene.toml",
+            2,
+            "name = \"\" is not allowed: the name is the default output folder",
+            {{"scene.toml", "name = \"\"" + shear_scene().substr(shear_scene().find('\n'))}}},
+        Row{"collision_phase_1",
+            "plan c.toml",
+            2,
+            "collision.phase = 1 is out of range: it must be in \\[0, 1\\)",
+            {{"c.toml",
+              "name = \"c\"\nkind = \"collision\"\n\n[contact]\nmodel = \"series\"\nstiffness = 1.0\nratio = "
+              "0.3\n\n[time]\ndt = 0.02\n\n[collision]\nphase = 1\n\n[run]\noutput = \"out\"\n"}}},
+        Row{"only_bad_regex",
+            "rheology study.toml --only '(' --list",
+            2,
+            "--only = '\\(' is not a regular expression",
+            {{"study.toml",
+              shear_scene("count = 32\nvolume_fraction = 0.3", "stress_every = 10", "kernel = \"oracle\"") +
+                  "\n[study]\nvolume_fractions = [0.3]\nshear_rates = [0.02]\nstrain = 0.4\n"
+                  "window_strain = 0.1\n"}}},
         // contact.scheme: a bad name at its line and column, with the six names.
         Row{"scene_scheme_unknown",
             "run scene.toml",

@@ -401,11 +401,10 @@ TEST_F(FileSafety, ASceneNameMustBeOneSafePathComponent) {
     write_file(scene, text);
     const Outcome outcome = run("run " + scene.string() + " --quiet", cwd);
     EXPECT_EQ(outcome.status, 2) << name << "\n" << outcome.output;
-    EXPECT_TRUE(contains(outcome.output, name.empty() ? "missing key 'name'"
-                                                      : "name = \"" + name +
-                                                            "\" is not allowed: the name is the "
-                                                            "default output folder runs/NAME, so it must be one path "
-                                                            "component"))
+    // An empty name breaks the same rule (it is not a missing key).
+    EXPECT_TRUE(contains(outcome.output, "name = \"" + name +
+                                             "\" is not allowed: the name is the default output folder runs/NAME, so "
+                                             "it must be one path component"))
         << outcome.output;
   }
   EXPECT_EQ(listing(dir() / "cwd"), std::set<std::string>{"deep"});

@@ -44,7 +44,14 @@ void run_study(const Options& options) {
   const std::filesystem::path out = options.out ? std::filesystem::path(*options.out) : study.output;
   require_output_path("run.output", out);
   std::vector<const RheologyPoint*> selected;
-  const std::regex only(options.only.empty() ? ".*" : options.only);
+  const std::regex only = [&] {
+    try {
+      return std::regex(options.only.empty() ? ".*" : options.only);
+    } catch (const std::regex_error& error) {
+      throw std::invalid_argument(
+          fmt::format("--only = '{}' is not a regular expression (ECMAScript): {}", options.only, error.what()));
+    }
+  }();
   for (RheologyPoint& p : study.points) {
     if (options.jobs > 1) p.scene = p.scene.serial();  // one core per point
     if (std::regex_search(p.id, only)) selected.push_back(&p);

@@ -77,8 +77,9 @@ class TableReader {
     guard([&] { require_positive(dotted(key), value); });
     return value;
   }
-  double in_range(std::string_view key, double value, double lo, double hi, bool lower_open = false) const {
-    guard([&] { require_range(dotted(key), value, lo, hi, lower_open); });
+  double in_range(std::string_view key, double value, double lo, double hi, bool lower_open = false,
+                  bool upper_open = false) const {
+    guard([&] { require_range(dotted(key), value, lo, hi, lower_open, upper_open); });
     return value;
   }
   std::int64_t at_least(std::string_view key, std::int64_t value, std::int64_t minimum) const {
@@ -267,7 +268,7 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
   scene.origin = origin;
   scene.source = std::string(text);
   const auto name = top.string("name");
-  if (!name || name->empty()) top.fail("missing key 'name' (a string)");
+  if (!name) top.fail("missing key 'name' (a string)");  // an empty one is refused by the rule below
   if (!is_safe_name(*name)) {
     top.fail(
         fmt::format("name = \"{}\" is not allowed: the name is the default output folder runs/NAME, so it must "
@@ -303,7 +304,8 @@ Scene parse_scene(std::string_view text, const std::string& origin) {
     if (auto duration = time.number("duration")) c.max_time = time.positive("duration", *duration) / spring_time;
     const TableReader collision(subtable(root, "collision", origin), "collision", origin);
     collision.allow({"phase"});
-    if (auto phase = collision.number("phase")) c.phase = collision.in_range("phase", *phase, 0.0, 1.0 - 1e-12);
+    if (auto phase = collision.number("phase"))
+      c.phase = collision.in_range("phase", *phase, 0.0, 1.0, false, /*upper_open=*/true);
     c.skin = read_skin_radii(root, origin);  // the collision's units have a = 1
     if (scene.kernel) c.kernel = *scene.kernel;
     return scene;

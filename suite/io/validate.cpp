@@ -16,11 +16,12 @@ void require_positive(std::string_view name, double value) {
   }
 }
 
-void require_range(std::string_view name, double value, double lo, double hi, bool lower_open) {
+void require_range(std::string_view name, double value, double lo, double hi, bool lower_open, bool upper_open) {
   const bool below = lower_open ? !(value > lo) : !(value >= lo);
-  if (below || !(value <= hi) || !std::isfinite(value)) {
-    throw std::invalid_argument(fmt::format("{} = {} is out of range: it must be in {}{:.6g}, {:.6g}]", name, value,
-                                            lower_open ? "(" : "[", lo, hi));
+  const bool above = upper_open ? !(value < hi) : !(value <= hi);
+  if (below || above || !std::isfinite(value)) {
+    throw std::invalid_argument(fmt::format("{} = {} is out of range: it must be in {}{:.6g}, {:.6g}{}", name, value,
+                                            lower_open ? "(" : "[", lo, hi, upper_open ? ")" : "]"));
   }
 }
 

@@ -10,7 +10,8 @@ namespace shearbench {
 // value > 0 and finite.
 void require_positive(std::string_view name, double value);
 // lo <= value <= hi (or lo < value where lower_open), and finite.
-void require_range(std::string_view name, double value, double lo, double hi, bool lower_open = false);
+void require_range(std::string_view name, double value, double lo, double hi, bool lower_open = false,
+                   bool upper_open = false);
 // An integer count of at least `minimum`.
 void require_at_least(std::string_view name, long long value, long long minimum);
 // An integer in [lo, hi]: checked before it is narrowed to a smaller type, so
