@@ -223,6 +223,14 @@ TEST(RheologyPoint, AStoppedAndResumedPointEndsBitForBitAsAnUninterruptedOne) {
 
 nlohmann::json json_file(const std::filesystem::path& path) { return nlohmann::json::parse(file_text(path)); }
 
+// A fresh scratch folder for one test, removed first if a run left it.
+std::filesystem::path fresh_folder(const std::string& name) {
+  const std::filesystem::path folder =
+      std::filesystem::path(::testing::TempDir()) / ("shearbench-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  return folder;
+}
+
 // The study text with `from` replaced by `to` (a key of the scene changed).
 std::string changed_study(const std::string& from, const std::string& to) {
   std::string text = study_text(kGrid);
@@ -243,11 +251,8 @@ std::string status_of_changed(const std::filesystem::path& folder, const std::st
 }
 
 TEST(RheologyPoint, ItIsDoneOnlyForTheSceneItsSummaryRecords) {
-  const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
-  const RheologyPoint& point = study.points.front();
-  const std::filesystem::path folder =
-      std::filesystem::path(::testing::TempDir()) / ("shearbench-changed-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(folder);
+  const RheologyPoint point = parse_rheology_study(study_text(kGrid), "tiny.toml").points.front();
+  const std::filesystem::path folder = fresh_folder("changed");
   EXPECT_FALSE(rheology_point_status(folder, point).done);  // not run
   ASSERT_TRUE(run_rheology_point(point, folder).finished);
   ASSERT_TRUE(rheology_point_status(folder, point).done);
@@ -273,11 +278,8 @@ TEST(RheologyPoint, ItIsDoneOnlyForTheSceneItsSummaryRecords) {
 }
 
 TEST(RheologyPoint, ADamagedSummaryIsNamedAndItsPointRecomputedFromTheCheckpoint) {
-  const RheologyStudy study = parse_rheology_study(study_text(kGrid), "tiny.toml");
-  const RheologyPoint& point = study.points.front();
-  const std::filesystem::path folder =
-      std::filesystem::path(::testing::TempDir()) / ("shearbench-damaged-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(folder);
+  const RheologyPoint point = parse_rheology_study(study_text(kGrid), "tiny.toml").points.front();
+  const std::filesystem::path folder = fresh_folder("damaged");
   ASSERT_TRUE(run_rheology_point(point, folder).finished);
   const std::filesystem::path summary = folder / "summary.json";
   const std::string good = file_text(summary);
