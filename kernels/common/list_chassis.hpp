@@ -131,12 +131,15 @@ class ListChassis {
   // negative skin, or a box not wider than 2 (r0 + skin).
   ListChassis(const KernelSetup& setup, std::string_view kernel_name, int max_threads)
       : setup_(checked_setup(setup, kernel_name, max_threads)),
-        cells_(setup.box, setup.law.contact_distance + setup.skin, 0),
+        cells_(setup_.box, list_cutoff(), 0),
         split_(setup_.threads),
         rows_(setup_.threads),
         deferred_(setup_.threads),
         block_samples_(setup_.profile_bins),
         range_results_(setup_.threads) {}
+
+  // The list's reach, r0 + skin: the cells' width and the rows' cutoff.
+  [[nodiscard]] double list_cutoff() const noexcept { return setup_.law.contact_distance + setup_.skin; }
 
   // Thread t owns particles and rows [range_begin(t), range_end(t)): whole
   // blocks, so that every sampling block has one owner and the sweeps
@@ -196,9 +199,8 @@ class ListChassis {
           return force ? *force : ListRows::kNotInContact;
         };
         rows_.build(
-            thread, range_begin(thread), range_end(thread), offset, cells_, setup_.box,
-            setup_.law.contact_distance + setup_.skin, cell_of_.data(), cell_start_.data(),
-            [&](std::size_t k) { return Vec3(kernel.position_of(k)); }, history_of);
+            thread, range_begin(thread), range_end(thread), offset, cells_, setup_.box, list_cutoff(), cell_of_.data(),
+            cell_start_.data(), [&](std::size_t k) { return Vec3(kernel.position_of(k)); }, history_of);
         break;
       }
       case 4:
@@ -253,7 +255,7 @@ class ListChassis {
   // The cell grid for this many particles (a dilute box gets wider cells) and
   // the row builder's stencils for it.
   void size_cells(std::size_t particles) {
-    cells_ = LeesEdwardsCells(setup_.box, setup_.law.contact_distance + setup_.skin, particles);
+    cells_ = LeesEdwardsCells(setup_.box, list_cutoff(), particles);
     rows_.size_cells(cells_);
   }
 

@@ -35,6 +35,7 @@
 // pair's history is written only by the owner of its row.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 #include <utility>
@@ -144,7 +145,7 @@ class ListSystem : public ListChassis<ListSystem> {
   void move_particles(int thread);
   [[nodiscard]] std::uint32_t old_partner(std::uint32_t entry) const noexcept { return partner_[entry]; }
   [[nodiscard]] const double* old_force(std::uint32_t entry) const noexcept {
-    return history_[entry] == history_[entry] ? &history_[entry] : nullptr;  // NaN: not in contact
+    return std::isnan(history_[entry]) ? nullptr : &history_[entry];  // NaN: not in contact
   }
   void resize_entries(std::size_t entries);
   void join_entries(int thread, std::size_t first_entry);

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -435,7 +436,7 @@ PointStatus rheology_point_status(const std::filesystem::path& folder, const Rhe
   std::error_code error;
   const fs::file_status status = fs::status(path, error);
   if (!fs::exists(status)) return {};
-  const auto damaged = [&](const std::string& what) { return PointStatus{false, path.string() + " " + what}; };
+  const auto damaged = [&](const std::string& what) { return PointStatus{false, path.string() + " " + what, {}}; };
   if (!fs::is_regular_file(status)) return damaged("is not a file");
   nlohmann::json summary;
   try {
@@ -488,7 +489,7 @@ PointStatus rheology_point_status(const std::filesystem::path& folder, const Rhe
                     "point: remove the folder {} to recompute it with the study's values, or restore the study file",
                     point.id, path.string(), differences, folder.string()));
   }
-  return {true, {}};
+  return {true, {}, std::move(summary)};
 }
 
 namespace {

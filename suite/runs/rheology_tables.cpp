@@ -2,7 +2,6 @@
 
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -21,11 +20,6 @@
 
 namespace shearbench {
 namespace {
-
-nlohmann::json read_summary(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
 
 // The point's mu(I) columns (analysis/friction_law.hpp) from its mean total
 // stress; null where it has no steady-state stresses or p <= 0.
@@ -76,9 +70,9 @@ std::string points_table(const RheologyStudy& study, const std::filesystem::path
     return value.get<std::string>();
   };
   for (const RheologyPoint& point : study.points) {
-    const std::filesystem::path path = out / point.id / "summary.json";
-    if (!rheology_point_status(out / point.id, point).done) continue;
-    const nlohmann::json s = read_summary(path);
+    PointStatus status = rheology_point_status(out / point.id, point);
+    if (!status.done) continue;
+    const nlohmann::json s = std::move(status.summary);
     const auto& p = s["parameters"];
     const auto& total = s["stress"]["total"];
     const auto& coll = s["stress"]["collisional"];
@@ -166,9 +160,9 @@ std::string points_table(const RheologyStudy& study, const std::filesystem::path
 std::string constitutive_fits(const RheologyStudy& study, const std::filesystem::path& out) {
   std::map<std::pair<double, double>, std::vector<nlohmann::json>> groups;
   for (const RheologyPoint& point : study.points) {
-    const std::filesystem::path path = out / point.id / "summary.json";
-    if (!rheology_point_status(out / point.id, point).done) continue;
-    groups[{point.scene->volume_fraction, point.restitution}].push_back(read_summary(path));
+    PointStatus status = rheology_point_status(out / point.id, point);
+    if (!status.done) continue;
+    groups[{point.scene->volume_fraction, point.restitution}].push_back(std::move(status.summary));
   }
   std::string csv =
       "phi,restitution,ratio,coefficient,points,x_min,x_max,intercept,intercept_se,slope,slope_se,chi2_per_dof\n";

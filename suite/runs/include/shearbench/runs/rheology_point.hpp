@@ -44,7 +44,8 @@ namespace shearbench {
 // point, the key and both values: its results are of another point.
 struct PointStatus {
   bool done = false;
-  std::string damage;  // empty unless a present summary.json does not count
+  std::string damage;      // empty unless a present summary.json does not count
+  nlohmann::json summary;  // the parsed summary.json when done (what the tables read)
 };
 [[nodiscard]] PointStatus rheology_point_status(const std::filesystem::path& folder, const RheologyPoint& point);
 
